@@ -4,11 +4,13 @@
 //!   frames (the yarn-space → world-space map of seed §4–6).
 //! - [`yarn`]: the procedural yarn model of Zhao et al. 2016 as pure functions, one file per
 //!   equation group, each the twin of a GLSL function of the same name in `shaders/yarn/`.
+//! - [`mesh`]: a triangle mesh with a UV unwrap, the garment a knit is laid on.
 //! - [`params`] and [`presets`]: the model's parameters and the nine fitted presets.
 //! - [`gpu`]: `#[repr(C)]` mirrors of the structs the renderer uploads.
 
 pub mod cloth;
 pub mod curve;
+pub mod mesh;
 pub mod params;
 pub mod presets;
 pub mod samples;

@@ -102,19 +102,19 @@ pub const DEFAULT_SPACING_RADII: f32 = 1.25;
 
 // Knit loop constants, in yarn radii (fitted, see the module doc).
 /// Stitch (wale) width.
-const KNIT_WIDTH: f64 = 9.0;
+pub const KNIT_WIDTH: f64 = 9.0;
 /// Course (row) spacing.
-const KNIT_ROW: f64 = 6.3;
+pub const KNIT_ROW: f64 = 6.3;
 /// Crane's loop roundness a: x = W/2π·(t + a·sin 2t).
 const KNIT_A: f64 = 1.5;
 /// Loop half-height h: y = −h·cos t + e·cos 3t.
-const KNIT_H: f64 = 5.0;
+pub const KNIT_H: f64 = 5.0;
 /// Head-squaring term e.
-const KNIT_E: f64 = 0.32;
+pub const KNIT_E: f64 = 0.32;
 /// Loop depth d: z = −d·cos 2t.
-const KNIT_D: f64 = 1.35;
+pub const KNIT_D: f64 = 1.35;
 /// Yarn length of one stitch, for size estimates (measured: 32.8 r).
-const KNIT_STITCH_LENGTH: f64 = 33.0;
+pub const KNIT_STITCH_LENGTH: f64 = 33.0;
 
 // Weave constants, in yarn radii.
 /// Centre distance of neighbouring parallel yarns (= distance between crossings).
@@ -260,12 +260,22 @@ pub fn sample_model(kind: SampleKind, opts: &SampleOptions) -> Vec<SampleCurve> 
 /// `x = W/2π·(t + a·sin 2t)`, `y = −h·cos t + e·cos 3t + row·H`, `z = −d·cos 2t`
 /// (Crane's plain-knit curve, with the `cos 3t` term and constants of the module doc).
 pub fn knit_course(t: f64, row: u32, cols: u32, rows: u32) -> [f64; 3] {
-    let x = KNIT_WIDTH / TAU * (t + KNIT_A * (2.0 * t).sin());
-    let y = -KNIT_H * t.cos() + KNIT_E * (3.0 * t).cos() + f64::from(row) * KNIT_ROW;
-    let z = -KNIT_D * (2.0 * t).cos();
+    let [x, y, z] = knit_loop(t);
+    let y = y + f64::from(row) * KNIT_ROW;
     let x0 = 0.5 * KNIT_WIDTH * f64::from(cols);
     let y0 = 0.5 * KNIT_ROW * f64::from(rows.saturating_sub(1));
     [x - x0, y - y0, z]
+}
+
+/// One stitch of the plain-knit curve in yarn radii (feet at t = 0 and 2π, x from 0 to
+/// [`KNIT_WIDTH`], the row's centre at y = 0): `x = W/2π·(t + a·sin 2t)`,
+/// `y = −h·cos t + e·cos 3t`, `z = −d·cos 2t` (legs in front, feet and head behind).
+/// `t` past 2π continues into the next stitch. Used by [`knit_course`] and by the knitter.
+pub fn knit_loop(t: f64) -> [f64; 3] {
+    let x = KNIT_WIDTH / TAU * (t + KNIT_A * (2.0 * t).sin());
+    let y = -KNIT_H * t.cos() + KNIT_E * (3.0 * t).cos();
+    let z = -KNIT_D * (2.0 * t).cos();
+    [x, y, z]
 }
 
 /// Centre line of warp `i` (of `n` warps, crossing `m` wefts) at `y = t`, in yarn radii:

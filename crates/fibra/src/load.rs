@@ -1,5 +1,6 @@
 //! Loading what every command needs: a model, a yarn type, and the cloth made of both.
 
+use crate::knit_args::{is_mesh, knit_colors, KnitArgs};
 use anyhow::{bail, Context, Result};
 use fibra_io::bcc::{BccFile, CurveType};
 use fibra_model::cloth::{Cloth, ClothOptions};
@@ -32,6 +33,9 @@ pub struct ClothArgs {
     /// Catmull-Rom knot spacing (default: uniform for C0 curves, centripetal for polylines).
     #[arg(long, value_enum)]
     pub parameterization: Option<Param>,
+    /// How a garment mesh given as the model is knitted.
+    #[command(flatten)]
+    pub knit: KnitArgs,
 }
 
 impl ClothArgs {
@@ -81,9 +85,25 @@ pub fn yarn(args: &YarnArgs) -> Result<YarnParams> {
     Ok(p)
 }
 
-/// Read a model file.
-pub fn model(path: &Path) -> Result<BccFile> {
-    fibra_io::read_model(path).map_err(io)
+/// Read a model file: a yarn-level model, or a garment mesh knitted on load (with the knit's
+/// yarn colours).
+pub fn model(path: &Path, args: &ClothArgs) -> Result<(BccFile, Option<Vec<[f32; 3]>>)> {
+    if is_mesh(path) {
+        let (_, knit) = args.knit.knit(path, args.yarn_radius)?;
+        let curves = knit.yarns.iter().map(|y| y.points.clone()).collect();
+        let colors =
+            (knit.options.coloring != fibra_knit::Coloring::None).then(|| knit_colors(&knit));
+        return Ok((args.knit.model_of(&knit, curves), colors));
+    }
+    Ok((fibra_io::read_model(path).map_err(io)?, None))
+}
+
+/// What a command loads: the model, its cloth, and per-curve colours when the model carries
+/// them (a knit with `--knit-colors`).
+pub struct Loaded {
+    pub model: BccFile,
+    pub cloth: Cloth,
+    pub colors: Option<Vec<[f32; 3]>>,
 }
 
 /// Curves of a model in the form the cloth builder takes.
@@ -115,19 +135,21 @@ fn check_extent(m: &BccFile, path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// A cloth from a model file and cloth options; warnings go to stderr.
-pub fn cloth(path: &Path, args: &ClothArgs) -> Result<(BccFile, Cloth)> {
+/// A cloth from a model file (or a mesh, knitted) and cloth options; warnings go to stderr.
+pub fn cloth(path: &Path, args: &ClothArgs) -> Result<Loaded> {
     if let Some(r) = args.yarn_radius {
         if !(r.is_finite() && r > 0.0) {
             bail!("--yarn-radius must be a positive number, got {r}");
         }
     }
-    let m = model(path)?;
+    let (m, colors) = model(path, args)?;
     check_extent(&m, path)?;
     let params = yarn(&args.yarn)?;
+    // A knit knows its yarn radius: the gauge's (or the one given).
+    let knitted = is_mesh(path).then(|| estimate_knit_radius(args));
     let opts = ClothOptions {
         seed: args.yarn.seed,
-        yarn_radius: args.yarn_radius,
+        yarn_radius: args.yarn_radius.or(knitted.flatten()),
         parameterization: args.parameterization_for(m.curve_type),
     };
     let cloth = Cloth::new(&raw_curves(&m), params, &opts)
@@ -135,5 +157,17 @@ pub fn cloth(path: &Path, args: &ClothArgs) -> Result<(BccFile, Cloth)> {
     for w in &cloth.warnings {
         eprintln!("warning: {w}: {}", path.display());
     }
-    Ok((m, cloth))
+    Ok(Loaded {
+        model: m,
+        cloth,
+        colors,
+    })
+}
+
+/// The yarn radius a knit at these options has (the gauge's), as the cloth takes it.
+fn estimate_knit_radius(args: &ClothArgs) -> Option<f32> {
+    args.knit
+        .options(args.yarn_radius)
+        .ok()
+        .map(|o| o.radius() as f32)
 }

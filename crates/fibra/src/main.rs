@@ -5,6 +5,7 @@
 //! with status 1; progress and timings go to stderr.
 
 mod cmd;
+mod knit_args;
 mod load;
 mod progress;
 
@@ -31,6 +32,8 @@ enum Command {
     Info(cmd::info::Args),
     /// List the built-in fitted yarn presets.
     Presets(cmd::presets::Args),
+    /// Knit a UV-mapped garment mesh (.obj, .gltf, .glb) into a yarn-level model.
+    Knit(cmd::knit::Args),
     /// Write a built-in procedural yarn-level model (a knit swatch or a plain weave).
     Sample(cmd::sample::Args),
     /// Render a model (default: the built-in knit sample) with the real-time GPU renderer to a PNG.
@@ -52,6 +55,7 @@ fn main() {
         Command::Info(a) => cmd::info::run(a),
         Command::Presets(a) => cmd::presets::run(a),
         Command::Sample(a) => cmd::sample::run(a),
+        Command::Knit(a) => cmd::knit::run(a),
         Command::Render(a) => cmd::render::run(a),
         Command::Reference(a) => cmd::reference::run(a),
         Command::Compare(a) => cmd::compare::run(a),

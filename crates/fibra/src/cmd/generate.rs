@@ -57,7 +57,7 @@ impl DetailArgs {
 
 pub fn run(a: Args) -> Result<()> {
     let opts = a.detail.options()?;
-    let (model, cloth) = load::cloth(&a.model, &a.cloth)?;
+    let load::Loaded { model, cloth, .. } = load::cloth(&a.model, &a.cloth)?;
     let info = format!(
         "fibra generate {} yarn {} seed {}",
         a.model.display(),

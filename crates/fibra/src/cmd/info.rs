@@ -60,7 +60,9 @@ pub fn segment_stats(m: &BccFile) -> SegmentStats {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let (m, cloth) = load::cloth(&a.model, &a.cloth)?;
+    let load::Loaded {
+        model: m, cloth, ..
+    } = load::cloth(&a.model, &a.cloth)?;
     let closed = m.curves.iter().filter(|c| c.closed).count();
     let (mut lo, mut hi) = (
         glam::Vec3::splat(f32::INFINITY),

@@ -3,6 +3,7 @@
 pub mod compare;
 pub mod generate;
 pub mod info;
+pub mod knit;
 pub mod presets;
 pub mod reference;
 pub mod render;

@@ -17,7 +17,8 @@ use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The yarn-level model (.bcc or text curves); default: the built-in knit sample.
+    /// The yarn-level model (.bcc or text curves), or a garment mesh to knit (.obj, .gltf,
+    /// .glb, builtin:plane|cylinder|sphere|torus); default: the built-in knit sample.
     pub model: Option<PathBuf>,
     /// The PNG to write.
     #[arg(short, long)]
@@ -184,11 +185,12 @@ impl ViewArgs {
         Camera::frame(lo, hi, up, &framing)
     }
 
-    /// The per-curve colours: the `--colors` file, else the default palette.
-    pub fn colors(&self) -> Result<Vec<[f32; 3]>> {
-        match &self.colors {
-            Some(p) => read_colors(p),
-            None => Ok(PALETTE.to_vec()),
+    /// The per-curve colours: the `--colors` file, else the model's own, else the palette.
+    pub fn colors_or(&self, model: ModelColors) -> Result<Vec<[f32; 3]>> {
+        match (&self.colors, model) {
+            (Some(p), _) => read_colors(p),
+            (None, Some(c)) if !c.is_empty() => Ok(c),
+            _ => Ok(PALETTE.to_vec()),
         }
     }
 
@@ -252,11 +254,18 @@ impl ViewArgs {
 }
 
 /// A model with its cloth: from a file, or the built-in knit sample.
-pub fn cloth_of(model: Option<&std::path::Path>, args: &ClothArgs) -> Result<(u8, Cloth)> {
+/// Per-curve colours a model carries (a knit with `--knit-colors`).
+pub type ModelColors = Option<Vec<[f32; 3]>>;
+
+/// Also the model's own per-curve colours, if it has them.
+pub fn cloth_of(
+    model: Option<&std::path::Path>,
+    args: &ClothArgs,
+) -> Result<(u8, Cloth, ModelColors)> {
     match model {
         Some(p) => {
-            let (m, c) = load::cloth(p, args)?;
-            Ok((m.up_dimension, c))
+            let l = load::cloth(p, args)?;
+            Ok((l.model.up_dimension, l.cloth, l.colors))
         }
         None => {
             let file = sample_file(SampleKind::Knit, None, None);
@@ -269,6 +278,7 @@ pub fn cloth_of(model: Option<&std::path::Path>, args: &ClothArgs) -> Result<(u8
             Ok((
                 file.up_dimension,
                 Cloth::new(&load::raw_curves(&file), params, &opts)?,
+                None,
             ))
         }
     }
@@ -377,8 +387,8 @@ pub fn run(a: Args) -> Result<()> {
     {
         bail!("the output must be a .png file: {}", a.output.display());
     }
-    let (up, cloth) = cloth_of(a.model.as_deref(), &a.cloth)?;
-    let colors = a.view.colors()?;
+    let (up, cloth, own) = cloth_of(a.model.as_deref(), &a.cloth)?;
+    let colors = a.view.colors_or(own)?;
     let (rgba, st) = render_rgba(up, &cloth, &a.view, &colors, a.frames)?;
     fibra_gl::write_png(&a.output, a.view.width, a.view.height, &rgba)?;
     if a.stats {

@@ -51,12 +51,25 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-fn model(path: Option<&std::path::Path>) -> Result<Model> {
+fn model(
+    path: Option<&std::path::Path>,
+    cloth: &ClothArgs,
+) -> Result<(Model, crate::cmd::render::ModelColors)> {
     Ok(match path {
-        Some(p) => Model::load(p)?,
+        Some(p) if crate::knit_args::is_mesh(p) => {
+            let (m, colors) = load::model(p, cloth)?;
+            let model = Model {
+                name: format!("{} (knitted)", p.display()),
+                path: None,
+                up_dimension: m.up_dimension,
+                curves: m.curves.into_iter().map(|c| (c.closed, c.points)).collect(),
+            };
+            (model, colors)
+        }
+        Some(p) => (Model::load(p)?, None),
         None => {
             let file = sample_file(SampleKind::Knit, None, None);
-            Model {
+            let model = Model {
                 name: "built-in knit sample".into(),
                 path: None,
                 up_dimension: file.up_dimension,
@@ -65,14 +78,23 @@ fn model(path: Option<&std::path::Path>) -> Result<Model> {
                     .into_iter()
                     .map(|c| (c.closed, c.points))
                     .collect(),
-            }
+            };
+            (model, None)
         }
     })
 }
 
 pub fn run(a: Args) -> Result<()> {
     a.view.validate()?;
-    let colors = a.view.colors()?;
+    let (model, own) = model(a.model.as_deref(), &a.cloth)?;
+    let colors = a.view.colors_or(own)?;
+    // A knit's yarn radius is the gauge's.
+    let knit_radius = a
+        .model
+        .as_deref()
+        .filter(|p| crate::knit_args::is_mesh(p))
+        .and_then(|_| a.cloth.knit.options(a.cloth.yarn_radius).ok())
+        .map(|o| o.radius() as f32);
     let sets = a
         .sets
         .iter()
@@ -80,11 +102,11 @@ pub fn run(a: Args) -> Result<()> {
         .collect::<Result<Vec<_>, _>>()?;
     let v = &a.view;
     let options = ViewerOptions {
-        model: model(a.model.as_deref())?,
+        model,
         setup: YarnSetup {
             params: load::yarn(&a.cloth.yarn)?,
             seed: a.cloth.yarn.seed,
-            yarn_radius: a.cloth.yarn_radius,
+            yarn_radius: a.cloth.yarn_radius.or(knit_radius),
             radius_scale: 1.0,
             parameterization: a
                 .cloth

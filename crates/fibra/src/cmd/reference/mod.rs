@@ -77,8 +77,8 @@ fn check_output(a: &Args) -> Result<()> {
 
 pub fn run(a: Args) -> Result<()> {
     check_output(&a)?;
-    let (up, cloth) = cloth_of(a.model.as_deref(), &a.cloth)?;
-    let colors = a.view.colors()?;
+    let (up, cloth, own) = cloth_of(a.model.as_deref(), &a.cloth)?;
+    let colors = a.view.colors_or(own)?;
     let camera = camera_of(up, &cloth, &a.view);
     let start = Instant::now();
     if a.exact {
