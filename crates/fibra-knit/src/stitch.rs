@@ -102,6 +102,12 @@ pub fn runs(space: &PanelSpace, pattern: &Pattern, coloring: &Coloring, panel: u
             c += 1;
         }
     }
+    // Stripes count from the panel's first knitted row, as a knitter counts from the cast-on.
+    if let (Coloring::Stripes(n), Some(first)) = (coloring, out.first().map(|r| r.row)) {
+        for r in &mut out {
+            r.color = ((r.row - first).div_euclid(i64::from((*n).max(1)))) as u32;
+        }
+    }
     out
 }
 

@@ -85,11 +85,8 @@ fn parse_gauge(s: &str) -> Result<(f64, f64), String> {
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("expected STITCHESxROWS per 10 cm, e.g. 22x30, got {s:?}"))?;
     let n = |t: &str| t.trim().parse::<f64>().map_err(|e| format!("{t:?}: {e}"));
-    let (a, b) = (n(a)?, n(b)?);
-    if !(a.is_finite() && b.is_finite() && a > 0.0 && b > 0.0) {
-        return Err(format!("the gauge must be two positive numbers, got {s:?}"));
-    }
-    Ok((a, b))
+    // Out-of-range numbers are refused later, as one line ([`KnitOptions::from_gauge`]).
+    Ok((n(a)?, n(b)?))
 }
 
 /// fibra's default yarn palette, for knit colours (the renderer's own).
