@@ -4,7 +4,10 @@
 //! How it works: on each triangle the UV unwrap has a Jacobian `J = ∂p/∂(u, v)` (3×2). The
 //! course direction is the UV direction `d_a = (cos θ, sin θ)` (θ = `--course-angle`, 0: along
 //! u) carried to the surface, `e_a = J·d_a / |J·d_a|`; the row direction `e_b` is the surface
-//! direction perpendicular to it on the `+v` side (Gram-Schmidt of `J·d_b`). A perfect knit would
+//! direction perpendicular to it on the `+v` side (Gram-Schmidt of `J·d_b`). With `--course-up`
+//! each panel gets its own angle θ, the one whose rows step up the mesh's up axis on average
+//! ([`panel_up_angle`]), so rows run horizontally on every panel, as a garment is knitted,
+//! however each panel was turned in UV. A perfect knit would
 //! have `∇s = e_a / w` and `∇r = e_b / h` on every triangle (one stitch per width `w`, one row per
 //! height `h`, in world units, wherever the unwrap stretches). Those per-triangle gradients are
 //! integrable only on developable panels, so `s` and `r` are their least-squares integrals over
@@ -33,12 +36,22 @@ pub struct StitchField {
     pub flipped: usize,
 }
 
+/// Which way courses (rows) run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Course {
+    /// Along the UV direction at this angle (radians) from u.
+    Uv(f64),
+    /// Across this up direction (unit): the UV angle of each panel that best turns its rows
+    /// horizontal ([`panel_up_angle`]).
+    Up(DVec3),
+}
+
 /// Course and row directions and the target gradients `∇s = e_a / w`, `∇r = e_b / h` of
 /// one triangle (3D positions `p`, UVs `uv`), or `None` for a degenerate triangle.
 fn target_gradients(
     p: [DVec3; 3],
     uv: [DVec2; 3],
-    angle: f64,
+    course: Course,
     w: f64,
     h: f64,
 ) -> Option<(DVec3, DVec3)> {
@@ -48,6 +61,9 @@ fn target_gradients(
         return None;
     }
     let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
+    let Course::Uv(angle) = course else {
+        return None;
+    };
     // J = [dp1 dp2]·[du1 du2]⁻¹: columns ∂p/∂u and ∂p/∂v.
     let pu = (dp1 * du2.y - dp2 * du1.y) / det;
     let pv = (dp2 * du1.x - dp1 * du2.x) / det;
@@ -57,6 +73,34 @@ fn target_gradients(
     let e_a = ja.try_normalize()?;
     let e_b = (jb - e_a * jb.dot(e_a)).try_normalize()?;
     Some((e_a / w, e_b / h))
+}
+
+/// The UV course angle that runs a panel's rows across `up`: on each triangle the height
+/// `h = p·up` has the UV gradient `(∂p/∂u·up, ∂p/∂v·up)`, the direction the rows must step
+/// along; their area-weighted sum gives the panel's row direction `d_b`, and the course is
+/// `d_b` turned by −90° (one angle per panel keeps the map consistent over the whole panel).
+pub fn panel_up_angle(mesh: &TriMesh, tris: &[u32], up: DVec3) -> f64 {
+    let mut g = DVec2::ZERO;
+    for &t in tris {
+        let p =
+            mesh.tris[t as usize].map(|i| DVec3::from(mesh.positions[i as usize].map(f64::from)));
+        let u = mesh.uv_tris[t as usize].map(|i| DVec2::from(mesh.uvs[i as usize].map(f64::from)));
+        let (du1, du2) = (u[1] - u[0], u[2] - u[0]);
+        let det = du1.perp_dot(du2);
+        if det.abs() < 1e-300 {
+            continue;
+        }
+        let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
+        let pu = (dp1 * du2.y - dp2 * du1.y) / det;
+        let pv = (dp2 * du1.x - dp1 * du2.x) / det;
+        // Weighted by UV area: the sum is the panel's mean height gradient in UV.
+        g += DVec2::new(pu.dot(up), pv.dot(up)) * (0.5 * det.abs());
+    }
+    if g.length() < 1e-300 {
+        return 0.0;
+    }
+    // d_b = (−sin θ, cos θ) ∥ g.
+    (-g.x).atan2(g.y)
 }
 
 /// Gradient of the linear hat functions of a 3D triangle: `∇φ_i = (n × e_i) / (2A)`, with `e_i`
@@ -144,10 +188,14 @@ pub fn stitch_field(
     mesh: &TriMesh,
     weld: &[u32],
     tris: &[u32],
-    angle: f64,
+    course: Course,
     w: f64,
     h: f64,
 ) -> StitchField {
+    let course = match course {
+        Course::Up(up) => Course::Uv(panel_up_angle(mesh, tris, up)),
+        c => c,
+    };
     // Panel-local vertices: one per point of the unwrap (a UV coordinate at a position).
     let mut local: HashMap<([u32; 2], u32), u32> = HashMap::new();
     let mut pos_of: Vec<DVec3> = Vec::new();
@@ -175,7 +223,7 @@ pub fn stitch_field(
         let p = ids.map(|i| pos_of[i as usize]);
         let uv = ids.map(|i| uv_of[i as usize]);
         let (Some((g, area)), Some((gs, gr))) =
-            (hat_gradients(p), target_gradients(p, uv, angle, w, h))
+            (hat_gradients(p), target_gradients(p, uv, course, w, h))
         else {
             continue;
         };
@@ -223,6 +271,9 @@ pub fn stitch_field(
     } else {
         1.0
     };
+    let Course::Uv(angle) = course else {
+        unreachable!("resolved above")
+    };
     let (c, sn) = (angle.cos(), angle.sin());
     let mut s: Vec<f64> = uv_of
         .iter()
@@ -242,17 +293,16 @@ pub fn stitch_field(
         .zip(&r)
         .map(|(s, r)| DVec2::new(s - s0, r - r0))
         .collect();
-    // Orientation of the unwrap (the course/row frame is right-handed in UV).
-    let flipped = tri_local
+    // Folds: triangles whose image in stitch space turns the other way than most.
+    let areas: Vec<f64> = tri_local
         .iter()
-        .filter(|ids| {
-            let uv = ids.map(|i| uv_of[i as usize]);
+        .map(|ids| {
             let q = ids.map(|i| sr[i as usize]);
-            let a_uv = (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]);
-            let a_sr = (q[1] - q[0]).perp_dot(q[2] - q[0]);
-            a_uv.abs() > 0.0 && a_uv * a_sr <= 0.0
+            (q[1] - q[0]).perp_dot(q[2] - q[0])
         })
-        .count();
+        .collect();
+    let total: f64 = areas.iter().sum();
+    let flipped = areas.iter().filter(|&&a| a * total <= 0.0).count();
     StitchField {
         tri_local,
         sr,

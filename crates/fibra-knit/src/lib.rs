@@ -102,6 +102,8 @@ pub struct KnitOptions {
     pub row_height: f64,
     /// Course direction in UV, degrees from u.
     pub course_angle_deg: f64,
+    /// Run courses across this up axis (0 x, 1 y, 2 z) instead of along UV.
+    pub course_up: Option<usize>,
     pub pattern: Pattern,
     /// Yarn radius in model units (default: from the gauge).
     pub yarn_radius: Option<f64>,
@@ -120,6 +122,7 @@ impl KnitOptions {
             stitch_width: 0.1 / stitches / metres_per_unit,
             row_height: 0.1 / rows / metres_per_unit,
             course_angle_deg: 0.0,
+            course_up: None,
             pattern: Pattern::built_in("stockinette").expect("built in"),
             yarn_radius: None,
             coloring: Coloring::None,
@@ -298,7 +301,14 @@ pub fn knit_with_spaces(
         }
     }
     let surface = Surface::new(mesh);
-    let angle = opts.course_angle_deg.to_radians();
+    let course = match opts.course_up {
+        Some(axis) => {
+            let mut up = DVec3::ZERO;
+            up[axis.min(2)] = 1.0;
+            field::Course::Up(up)
+        }
+        None => field::Course::Uv(opts.course_angle_deg.to_radians()),
+    };
     let spaces: Vec<PanelSpace> = panels
         .tris
         .par_iter()
@@ -307,7 +317,7 @@ pub fn knit_with_spaces(
                 mesh,
                 &panels.weld,
                 tris,
-                angle,
+                course,
                 opts.stitch_width,
                 opts.row_height,
             );

@@ -29,6 +29,10 @@ pub struct KnitArgs {
     /// Course (row) direction, degrees from the UV u axis.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub course_angle: f64,
+    /// Run courses horizontally (across --up) on every panel, whatever the UV layout; the
+    /// default runs them along UV u (turned by --course-angle).
+    #[arg(long)]
+    pub course_up: bool,
     /// Stitch pattern: stockinette, reverse, garter, rib1x1, rib2x2, seed, or a file of
     /// k/p rows (a chart: top line = top row).
     #[arg(long, default_value = "stockinette")]
@@ -129,6 +133,7 @@ impl KnitArgs {
             o.row_height = h;
         }
         o.course_angle_deg = self.course_angle;
+        o.course_up = self.course_up.then(|| usize::from(self.up_index()));
         o.pattern = match Pattern::built_in(&self.pattern) {
             Some(p) => p,
             None => {
