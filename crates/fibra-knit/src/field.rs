@@ -34,6 +34,9 @@ pub struct StitchField {
     pub iterations: usize,
     /// Triangles whose image in stitch space is flipped (folds of the map).
     pub flipped: usize,
+    /// Whether row numbers are shared between panels (r = height / h with `--course-up`),
+    /// rather than counted from each panel's bottom.
+    pub rows_aligned: bool,
 }
 
 /// Which way courses (rows) run.
@@ -192,6 +195,10 @@ pub fn stitch_field(
     w: f64,
     h: f64,
 ) -> StitchField {
+    let up_dir = match course {
+        Course::Up(up) => Some(up),
+        Course::Uv(_) => None,
+    };
     let course = match course {
         Course::Up(up) => Course::Uv(panel_up_angle(mesh, tris, up)),
         c => c,
@@ -284,10 +291,19 @@ pub fn stitch_field(
         .map(|u| scale * (-u.x * sn + u.y * c) / h)
         .collect();
     let it = cg(&a, &bs, &mut s, 1e-10, 20 * n + 100) + cg(&a, &br, &mut r, 1e-10, 20 * n + 100);
-    let (s0, r0) = (
-        s.iter().copied().fold(f64::INFINITY, f64::min),
-        r.iter().copied().fold(f64::INFINITY, f64::min),
-    );
+    // s from 0 on the panel; r from 0 too, or, with rows across the up axis, r = height / h
+    // on average, so that rows of neighbouring panels line up at their seams.
+    let s0 = s.iter().copied().fold(f64::INFINITY, f64::min);
+    let r0 = match up_dir {
+        Some(up) => {
+            r.iter()
+                .zip(&pos_of)
+                .map(|(r, p)| r - p.dot(up) / h)
+                .sum::<f64>()
+                / n.max(1) as f64
+        }
+        None => r.iter().copied().fold(f64::INFINITY, f64::min),
+    };
     let sr: Vec<DVec2> = s
         .iter()
         .zip(&r)
@@ -308,5 +324,6 @@ pub fn stitch_field(
         sr,
         iterations: it,
         flipped,
+        rows_aligned: up_dir.is_some(),
     }
 }

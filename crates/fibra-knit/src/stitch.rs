@@ -65,14 +65,17 @@ fn color_of(coloring: &Coloring, pattern: &Pattern, panel: u32, c: i64, k: i64) 
 
 /// The runs of a panel, bottom row first, each row's runs by increasing column.
 pub fn runs(space: &PanelSpace, pattern: &Pattern, coloring: &Coloring, panel: u32) -> Vec<Run> {
-    let (mut hi_s, mut hi_r) = (0.0f64, 0.0f64);
+    let (mut lo, mut hi) = (
+        glam::DVec2::splat(f64::INFINITY),
+        glam::DVec2::splat(f64::NEG_INFINITY),
+    );
     for p in &space.field.sr {
-        hi_s = hi_s.max(p.x);
-        hi_r = hi_r.max(p.y);
+        lo = lo.min(*p);
+        hi = hi.max(*p);
     }
-    let (cols, rows) = (hi_s.floor() as i64, hi_r.floor() as i64);
+    let (c_lo, cols) = (lo.x.floor() as i64, hi.x.floor() as i64);
     let mut out = Vec::new();
-    for k in 0..=rows {
+    for k in lo.y.floor() as i64..=hi.y.floor() as i64 {
         let kept = |c: i64| {
             let rc = k as f64 + 0.5;
             [c as f64, c as f64 + 0.5, c as f64 + 1.0].iter().all(|&s| {
@@ -81,7 +84,7 @@ pub fn runs(space: &PanelSpace, pattern: &Pattern, coloring: &Coloring, panel: u
                     .all(|&r| space.contains(s, r))
             })
         };
-        let mut c = 0;
+        let mut c = c_lo;
         while c <= cols {
             if !kept(c) {
                 c += 1;
@@ -102,8 +105,13 @@ pub fn runs(space: &PanelSpace, pattern: &Pattern, coloring: &Coloring, panel: u
             c += 1;
         }
     }
-    // Stripes count from the panel's first knitted row, as a knitter counts from the cast-on.
-    if let (Coloring::Stripes(n), Some(first)) = (coloring, out.first().map(|r| r.row)) {
+    // Stripes count from the panel's first knitted row, as a knitter counts from the cast-on
+    // (unless rows are shared between panels: then stripes line up across the seams).
+    let first = out
+        .first()
+        .map(|r| r.row)
+        .filter(|_| !space.field.rows_aligned);
+    if let (Coloring::Stripes(n), Some(first)) = (coloring, first) {
         for r in &mut out {
             r.color = ((r.row - first).div_euclid(i64::from((*n).max(1)))) as u32;
         }
