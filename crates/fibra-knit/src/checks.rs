@@ -313,3 +313,55 @@ pub fn centroid_distances(mesh: &TriMesh, knit: &Knit, spaces: &[PanelSpace]) ->
         })
         .collect()
 }
+
+/// Seam gaps: along every seam edge (sampled at its quarter points), the distance from the
+/// point to the nearest control point of each side's panel, in stitch widths; the larger of
+/// the two sides per sample. A sewn seam has both sides' edge loops within a stitch of it.
+pub fn seam_gaps(mesh: &TriMesh, knit: &Knit) -> Quantiles {
+    let panels = crate::panels::find_panels(mesh, &vec![true; mesh.tris.len()]);
+    let w = knit.options.stitch_width;
+    let cell = w as f32;
+    let key = |p: Vec3| ((p / cell).floor()).as_ivec3().to_array();
+    let mut grid: HashMap<([i32; 3], u32), Vec<Vec3>> = HashMap::new();
+    // Panels of the knit are numbered as find_panels numbers them (same mesh, same order),
+    // but the knit skipped degenerate triangles: map through each yarn's own triangles.
+    for y in &knit.yarns {
+        for (p, e) in y.points.iter().zip(&y.embed) {
+            let panel = panels.of_tri[e.tri as usize];
+            grid.entry((key(Vec3::from(*p)), panel))
+                .or_default()
+                .push(Vec3::from(*p));
+        }
+    }
+    let nearest = |q: Vec3, panel: u32| -> f32 {
+        let k = key(q);
+        let mut best = f32::INFINITY;
+        for dz in -2..=2 {
+            for dy in -2..=2 {
+                for dx in -2..=2 {
+                    if let Some(l) = grid.get(&([k[0] + dx, k[1] + dy, k[2] + dz], panel)) {
+                        for p in l {
+                            best = best.min(q.distance(*p));
+                        }
+                    }
+                }
+            }
+        }
+        best
+    };
+    let pos = |i: u32| Vec3::from(mesh.positions[i as usize]);
+    let mut gaps = Vec::new();
+    for (edge, tris) in &panels.seams {
+        let (a, b) = (pos(edge[0]), pos(edge[1]));
+        let sides = tris.map(|t| panels.of_tri[t as usize]);
+        for f in [0.25, 0.5, 0.75] {
+            let q = a.lerp(b, f);
+            let g = sides.iter().map(|&s| nearest(q, s)).fold(0.0f32, f32::max);
+            // Beyond two stitches: a seam along a part of the panel too narrow to knit.
+            if g.is_finite() {
+                gaps.push(f64::from(g) / w);
+            }
+        }
+    }
+    Quantiles::of(gaps)
+}

@@ -71,6 +71,33 @@ fn plane_and_sleeve_are_clean() {
         assert!(f.gauge_n > 1000 && f.gauge_w >= 0.9 && f.gauge_h >= 0.9);
         assert!(f.centroid_max_stitches <= 1.0);
     }
+    // The sleeve's own seam (its UV cut): both sides' loops within about a stitch of it.
+    let mesh = BuiltIn::Cylinder.mesh(48);
+    let k = knit(&mesh, &opts("stockinette")).unwrap();
+    let gaps = fibra_knit::checks::seam_gaps(&mesh, &k);
+    println!("sleeve seam gaps (stitches): {gaps}");
+    assert!(gaps.count > 50 && gaps.max <= 1.5, "{gaps}");
+}
+
+#[test]
+fn degenerate_triangles_are_skipped_with_a_count() {
+    let mut mesh = BuiltIn::Plane.mesh(8);
+    // Two UV triangles collapsed to a line, one triangle collapsed in space.
+    let n = mesh.uvs.len() as u32;
+    mesh.uvs.extend([[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]);
+    mesh.uv_tris[0] = [n, n + 1, n + 2];
+    mesh.uv_tris[1] = [n, n + 1, n + 2];
+    mesh.positions.push(mesh.positions[0]);
+    let p = mesh.positions.len() as u32 - 1;
+    mesh.tris[5] = [0, 0, p];
+    let k = knit(&mesh, &opts("stockinette")).unwrap();
+    assert!(
+        k.warnings
+            .iter()
+            .any(|w| w.contains("skipped 3 degenerate triangles")),
+        "{:?}",
+        k.warnings
+    );
 }
 
 #[test]
@@ -184,5 +211,17 @@ fn the_shirt() {
     assert!(f.gauge_n > 10_000 && f.gauge_w >= 0.9 && f.gauge_h >= 0.9);
     assert!(f.centroid_max_stitches <= 1.0);
     assert!(f.contact.p01 >= 1.6, "{}", f.contact);
-    assert!(f.surface.p01 <= 3.0, "{}", f.surface);
+    assert!(f.surface.max <= 3.0, "{}", f.surface);
+    // Rows horizontal on every panel, numbered by height: the same figures hold.
+    let mut o = opts("stockinette");
+    o.course_up = Some(1);
+    let (k, spaces) = knit_with_spaces(&mesh, &o).unwrap();
+    let f = measure("shirt --course-up", &mesh, &k, &spaces);
+    assert!(f.gauge_n > 10_000 && f.gauge_w >= 0.9 && f.gauge_h >= 0.9);
+    assert!(f.centroid_max_stitches <= 1.0);
+    assert!(f.contact.p01 >= 1.6, "{}", f.contact);
+    assert!(f.surface.max <= 3.0, "{}", f.surface);
+    let gaps = fibra_knit::checks::seam_gaps(&mesh, &k);
+    println!("  seam gaps (stitches, the farther side): {gaps}");
+    assert!(gaps.count > 100 && gaps.median <= 1.0, "{gaps}");
 }
