@@ -29,11 +29,12 @@ fi
 .venv/bin/python -m pip install -q --disable-pip-version-check -r python/requirements.txt
 
 cargo test --workspace --all-targets --no-fail-fast
-.venv/bin/python -m pytest -q python/tests --ignore=python/tests/test_blender_usd.py
+# -rs prints the reason of every skipped test.
+.venv/bin/python -m pytest -q -rs python/tests --ignore=python/tests/test_blender_usd.py
 
 # Blender (bpy, 374 MB, pins numpy<2) opens the USD export as hair curves: its own environment.
 if [ ! -x .venv-blender/bin/python ]; then
     python3 -m venv .venv-blender
 fi
 .venv-blender/bin/python -m pip install -q --disable-pip-version-check -r python/requirements-blender.txt
-FIBRA_BLENDER=1 .venv-blender/bin/python -m pytest -q python/tests/test_blender_usd.py
+FIBRA_BLENDER=1 .venv-blender/bin/python -m pytest -q -rs python/tests/test_blender_usd.py

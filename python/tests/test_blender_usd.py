@@ -41,7 +41,9 @@ def bpy_module():
 def exported(bpy_module, tmp_path_factory):
     cargo = os.environ.get("CARGO") or shutil.which("cargo")
     if cargo is None:
-        pytest.skip("SKIP: cargo not found")
+        if os.environ.get("FIBRA_BLENDER") == "1" or os.environ.get("CI") in ("true", "1"):
+            pytest.fail("cargo is required with FIBRA_BLENDER=1 or under CI")
+        pytest.skip("SKIP: cargo not found (set CARGO or put cargo on PATH)")
     out = tmp_path_factory.mktemp("export")
     cmd = [cargo, "test", "-q", "-p", "fibra-io", "--test", "export_pyfixture", "--",
            "--ignored", "--exact", "write_fixture_files"]

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-IN_CI = os.environ.get("CI") == "true"
+IN_CI = os.environ.get("CI") in ("true", "1")
 
 
 def need(module):
@@ -34,7 +34,7 @@ def exported(tmp_path_factory):
     if cargo is None:
         if IN_CI:
             pytest.fail("cargo is required under CI=true")
-        pytest.skip("SKIP: cargo not found")
+        pytest.skip("SKIP: cargo not found (set CARGO or put cargo on PATH)")
     out = tmp_path_factory.mktemp("export")
     cmd = [cargo, "test", "-q", "-p", "fibra-io", "--test", "export_pyfixture", "--",
            "--ignored", "--exact", "write_fixture_files"]

@@ -34,8 +34,9 @@ fn python_has_flip() -> bool {
         .status()
         .is_ok_and(|s| s.success());
     if !ok {
-        if std::env::var("CI").as_deref() == Ok("true") {
-            panic!("flip-evaluator is required under CI=true: pip install flip-evaluator");
+        // CI=true or CI=1, as fibra_testdata::in_ci reads it.
+        if matches!(std::env::var("CI").as_deref(), Ok("true") | Ok("1")) {
+            panic!("flip-evaluator is required under CI: pip install flip-evaluator");
         }
         eprintln!("SKIPPED: python3 cannot import flip_evaluator (pip install flip-evaluator)");
     }

@@ -208,6 +208,11 @@ fn open_device(device: &Device) -> Result<Opened, String> {
     Err(last_error)
 }
 
+/// Whether we run under CI (`CI=true` or `CI=1`), as `fibra_testdata::in_ci` reads it.
+fn in_ci() -> bool {
+    matches!(std::env::var("CI").as_deref(), Ok("true") | Ok("1"))
+}
+
 /// A context for a GPU test, or `None` after a loud SKIPPED line when there is no EGL device.
 ///
 /// # Panics
@@ -216,7 +221,7 @@ pub fn require_gpu_for_tests() -> Option<HeadlessContext> {
     match HeadlessContext::new() {
         Ok(ctx) => Some(ctx),
         Err(e) => {
-            if matches!(std::env::var("CI").as_deref(), Ok("true") | Ok("1")) {
+            if in_ci() {
                 panic!("GPU test cannot run under CI=true: {e}");
             }
             eprintln!("SKIPPED: GPU test needs an OpenGL 4 context: {e}");

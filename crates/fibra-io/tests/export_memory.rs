@@ -25,7 +25,12 @@ fn status_kib(field: &str) -> Option<u64> {
 #[test]
 fn peak_memory_does_not_grow_with_output_size() {
     if status_kib("VmHWM:").is_none() {
-        eprintln!("SKIP: no /proc/self/status VmHWM on this system");
+        let why = "no VmHWM in /proc/self/status (Linux only): peak memory cannot be measured";
+        assert!(
+            !fibra_testdata::in_ci(),
+            "{why}; CI=true makes this a failure"
+        );
+        eprintln!("SKIPPED: {why}");
         return;
     }
     let dir = tempfile::tempdir().expect("tempdir");

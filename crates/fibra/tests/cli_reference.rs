@@ -8,14 +8,11 @@
 mod common;
 
 use common::{ok_in, run_in, texts};
+use fibra_testdata::in_ci;
 use std::path::Path;
 use std::time::Instant;
 
 const TINY: [&str; 6] = ["--width", "64", "--height", "48", "--msaa", "4"];
-
-fn in_ci() -> bool {
-    std::env::var("CI").as_deref() == Ok("true")
-}
 
 /// FIBRA_PYTHON, else the repository's `.venv` (scripts/test.sh makes it), else `python3`.
 fn python() -> std::path::PathBuf {

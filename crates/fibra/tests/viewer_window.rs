@@ -11,6 +11,7 @@
 mod common;
 
 use common::{assert_one_line_error, fibra, texts};
+use fibra_testdata::in_ci as ci;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -26,10 +27,6 @@ impl Drop for Xvfb {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
-}
-
-fn ci() -> bool {
-    matches!(std::env::var("CI").as_deref(), Ok("true") | Ok("1"))
 }
 
 /// Start Xvfb, or `None` after a loud SKIPPED line (a failure under CI=true).
