@@ -58,16 +58,80 @@ pub fn data_file(rel: &str) -> Option<PathBuf> {
     Some(p)
 }
 
-/// The six BCC models of the shared data, in name order (empty outside CI when absent).
+/// The BCC models of the shared data (six of them), in name order; empty outside CI when the
+/// data folder is absent.
+///
+/// # Panics
+/// When the folder exists but its `bcc/` holds no `.bcc` file under `CI=true` (the tests that
+/// loop over the models would check nothing); outside CI that says SKIPPED and returns nothing.
 pub fn bcc_models() -> Vec<PathBuf> {
     let Some(dir) = data_dir() else {
         return Vec::new();
     };
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir.join("bcc"))
+    let bcc = dir.join("bcc");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&bcc)
         .expect("bcc folder readable")
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "bcc"))
         .collect();
     v.sort();
+    if v.is_empty() {
+        let why = format!("no .bcc model in {}", bcc.display());
+        assert!(!in_ci(), "{why}; CI=true makes this a failure");
+        eprintln!("SKIPPED: {why} (the tests over the shared models check nothing)");
+    }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Runs `probe_bcc_models` in a child process with `FIBRA_DATA=data` and `CI=ci`.
+    fn run_probe(data: &std::path::Path, ci: Option<&str>) -> (bool, String) {
+        let mut cmd = std::process::Command::new(std::env::current_exe().expect("test binary"));
+        cmd.args([
+            "--ignored",
+            "--exact",
+            "tests::probe_bcc_models",
+            "--nocapture",
+        ])
+        .env("FIBRA_DATA", data)
+        .env_remove("CI");
+        if let Some(ci) = ci {
+            cmd.env("CI", ci);
+        }
+        let out = cmd.output().expect("child test runs");
+        let text = String::from_utf8_lossy(&out.stdout).into_owned()
+            + &String::from_utf8_lossy(&out.stderr);
+        (out.status.success(), text)
+    }
+
+    #[test]
+    #[ignore = "run by an_empty_model_folder_skips_loudly_but_fails_under_ci in a child process"]
+    fn probe_bcc_models() {
+        println!("models: {}", bcc_models().len());
+    }
+
+    #[test]
+    fn an_empty_model_folder_skips_loudly_but_fails_under_ci() {
+        let data = std::env::temp_dir().join(format!("fibra-testdata-{}", std::process::id()));
+        let bcc = data.join("bcc");
+        std::fs::create_dir_all(&bcc).expect("temp data folder");
+        std::fs::write(bcc.join("notes.txt"), "not a model").expect("write");
+        let (ok, text) = run_probe(&data, None);
+        assert!(ok && text.contains("SKIPPED: no .bcc model in"), "{text}");
+        assert!(text.contains("models: 0"), "{text}");
+        for ci in ["true", "1"] {
+            let (ok, text) = run_probe(&data, Some(ci));
+            assert!(!ok, "CI={ci} must fail: {text}");
+            assert!(text.contains("CI=true makes this a failure"), "{text}");
+        }
+        // Control: with a model in the folder the same probe finds it, under CI too.
+        std::fs::write(bcc.join("a.bcc"), b"BCC").expect("write");
+        let (ok, text) = run_probe(&data, Some("1"));
+        assert!(ok && text.contains("models: 1"), "{text}");
+        assert!(!text.contains("SKIPPED"), "{text}");
+        let _ = std::fs::remove_dir_all(&data);
+    }
 }
