@@ -29,6 +29,8 @@ fi
 .venv/bin/python -m pip install -q --disable-pip-version-check -r python/requirements.txt
 
 cargo test --workspace --all-targets --no-fail-fast
+# --all-targets leaves doctests out (the compile_fail one of fibra-headless among them).
+cargo test --workspace --doc --no-fail-fast
 # -rs prints the reason of every skipped test.
 .venv/bin/python -m pytest -q -rs python/tests --ignore=python/tests/test_blender_usd.py
 

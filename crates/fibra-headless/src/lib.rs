@@ -17,9 +17,18 @@
 //! Several contexts in one process are fine, one per thread (each test thread makes its own);
 //! they share nothing.
 //!
-//! ```compile_fail
+//! ```compile_fail,E0277
 //! fn needs_send<T: Send>() {}
 //! needs_send::<fibra_headless::HeadlessContext>(); // a context stays on its thread
+//! ```
+//!
+//! The same lines compile for a type that is `Send`, so the block above fails for the missing
+//! `Send` alone (stable rustdoc does not check the error code; these doctests run in
+//! `scripts/test.sh` through `cargo test --doc`):
+//!
+//! ```
+//! fn needs_send<T: Send>() {}
+//! needs_send::<fibra_headless::RendererInfo>();
 //! ```
 
 use std::ffi::{c_void, CStr, CString};
