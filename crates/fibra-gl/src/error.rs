@@ -87,16 +87,20 @@ pub enum GlError {
         path: String,
     },
     /// Two images differ more than the tolerance allows; `path` is the written `.diff.png`.
-    #[error("images differ (mean {mean:.3}, max {max}, allowed mean {allowed_mean}, max {allowed_max}): {path}")]
+    #[error("images differ (mean {mean:.3}, max {max}, changed {changed:.3} of the foreground; allowed mean {allowed_mean}, max {allowed_max}, changed {allowed_changed}): {path}")]
     ImageMismatch {
         /// Mean absolute channel difference.
         mean: f64,
         /// Largest channel difference.
         max: u8,
+        /// Changed pixels as a share of the foreground pixels (see `fibra_gl::ImageDiff`).
+        changed: f64,
         /// Allowed mean.
         allowed_mean: f64,
         /// Allowed max.
         allowed_max: u8,
+        /// Allowed share of changed pixels.
+        allowed_changed: f64,
         /// The diff image written beside the expected one.
         path: String,
     },

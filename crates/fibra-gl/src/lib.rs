@@ -39,8 +39,8 @@ pub use chunks::{draw_chunks, isoline_vertices, patches_per_draw, MAX_TESS_VERTI
 pub use error::{check_gl_error, GlError};
 pub use feedback::{capture_transform_feedback, CapturePrimitive};
 pub use image::{
-    compare_images, compare_to_golden, max_diff, mean_abs_diff, read_png, write_png, ImageDiff,
-    Tolerance,
+    changed_share, compare_images, compare_to_golden, max_diff, mean_abs_diff, read_png, write_png,
+    ImageDiff, Tolerance, CHANGE_LEVEL,
 };
 pub use layout::{BlockLayout, GlIntrospection};
 pub use program::{Program, Stage, UniformValue};

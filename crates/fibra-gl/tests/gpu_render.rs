@@ -3,31 +3,26 @@
 //! sheds primitives with distance, and every shared BCC model renders to a non-blank image.
 //!
 //! Goldens live in `tests/golden/`; `FIBRA_UPDATE_GOLDENS=1 cargo test -p fibra-gl --test
-//! gpu_render` rewrites them (look at each before committing). With CI=true a missing EGL
-//! device fails instead of skipping.
+//! gpu_render` rewrites them (look at each before committing; refused under CI). With CI=true
+//! (or CI=1) a missing EGL device, or a renderer other than llvmpipe, fails instead of
+//! skipping. The golden tolerance is proven strict enough here too: a golden with a quarter of
+//! its fibers moved fails it.
 
 #![allow(clippy::unwrap_used)]
 
 mod common;
 
+use common::GOLDEN;
 use fibra_gl::frame::FrameSize;
 use fibra_gl::frame::{background_rgba8, cloth_bounds, foreground_fraction, render_frame};
 use fibra_gl::{mean_abs_diff, Camera, Framing, RenderSettings, Tolerance, YarnRenderer};
 use fibra_model::cloth::Cloth;
 use glam::Vec3;
+use std::path::Path;
 use std::time::Instant;
 
 /// A pixel is foreground when a channel is this far from the background.
 const FG_THRESHOLD: u8 = 8;
-
-/// Golden tolerance. Fibers are about one pixel wide, so a sub-pixel change in float rounding
-/// (another llvmpipe build or SIMD width) flips single pixels entirely: no bound on the largest
-/// channel difference. The mean catches real change: the fiber-type images differ from each
-/// other by ≥ 4× this (asserted below).
-const GOLDEN: Tolerance = Tolerance {
-    mean: 1.0,
-    max: 255,
-};
 
 /// A straight yarn along x through the origin, world yarn radius 0.1, 9 control points
 /// (8 segments, so the fibers' twist gets up to 8 × 64 segments).
@@ -446,4 +441,195 @@ fn every_shared_model_renders_a_non_blank_image() {
         assert!((0.05..0.95).contains(&cov), "{name}: coverage {cov}");
         assert!(spread > 4.0, "{name}: a flat image (luma std {spread})");
     }
+}
+
+// ---- The golden rules themselves (no GPU needed) ----
+
+/// The most common pixel of an RGBA8 image: the background of a golden.
+fn most_common_pixel(img: &[u8]) -> [u8; 4] {
+    let mut counts = std::collections::BTreeMap::new();
+    for p in img.chunks_exact(4) {
+        *counts.entry([p[0], p[1], p[2], p[3]]).or_insert(0u32) += 1;
+    }
+    counts.into_iter().max_by_key(|&(v, n)| (n, v)).unwrap().0
+}
+
+/// `img` with every `every`-th fiber crossing of each pixel column (a run of foreground pixels)
+/// moved `shift` pixels down, onto the background; and the share of the foreground moved.
+fn move_fibers(img: &[u8], w: usize, h: usize, every: usize, shift: usize) -> (Vec<u8>, f64) {
+    let bg = most_common_pixel(img);
+    let level = fibra_gl::CHANGE_LEVEL;
+    let fg = |x: usize, y: usize| (0..3).any(|c| img[(y * w + x) * 4 + c].abs_diff(bg[c]) > level);
+    let mut out = img.to_vec();
+    let (mut moved, mut total) = (0usize, 0usize);
+    for x in 0..w {
+        let mut runs = Vec::new();
+        let mut y = 0;
+        while y < h {
+            if fg(x, y) {
+                let start = y;
+                while y < h && fg(x, y) {
+                    y += 1;
+                }
+                runs.push(start..y);
+            } else {
+                y += 1;
+            }
+        }
+        total += runs.iter().map(|r| r.len()).sum::<usize>();
+        let picked: Vec<_> = runs.into_iter().step_by(every).collect();
+        for y in picked.iter().flat_map(|r| r.clone()) {
+            out[(y * w + x) * 4..][..4].copy_from_slice(&bg);
+        }
+        for y in picked.iter().flat_map(|r| r.clone()) {
+            moved += 1;
+            if y + shift < h {
+                let (from, to) = ((y * w + x) * 4, ((y + shift) * w + x) * 4);
+                out[to..to + 4].copy_from_slice(&img[from..from + 4]);
+            }
+        }
+    }
+    (out, moved as f64 / total as f64)
+}
+
+#[test]
+fn golden_tolerance_fails_when_a_quarter_of_the_fibers_move() {
+    let mean_only = Tolerance {
+        changed: f64::INFINITY,
+        ..GOLDEN
+    };
+    // The sparse goldens, where a pixel column crosses the fibers one by one (in the dense ones
+    // a column is one run of foreground).
+    for name in ["straight_loop", "straight_hair"] {
+        let path = common::golden_dir().join(format!("{name}.png"));
+        let (w, h, golden) = fibra_gl::read_png(&path).unwrap();
+        let (wu, hu) = (w as usize, h as usize);
+        let out = common::output_dir().join(format!("perturbed_{name}.png"));
+        let same = fibra_gl::compare_images(&out, w, h, &golden, &golden, GOLDEN).unwrap();
+        assert_eq!(same.changed, 0.0);
+        // A quarter of the fibers one pixel off fails, and on the changed share with room.
+        let (quarter, share) = move_fibers(&golden, wu, hu, 4, 1);
+        assert!(
+            (0.2..0.35).contains(&share),
+            "{name}: {share} of the foreground moved, want about a quarter"
+        );
+        let err = fibra_gl::compare_images(&out, w, h, &quarter, &golden, GOLDEN)
+            .expect_err("a quarter of the fibers moved must fail the golden tolerance");
+        let changed = fibra_gl::changed_share(&quarter, &golden);
+        println!("{name}: {share:.3} of the foreground moved 1 px: {err}");
+        assert!(changed > 3.0 * GOLDEN.changed, "{name}: changed {changed}");
+        // The changed share is what makes the tolerance strict on sparse images: fewer fibers
+        // moved (the first crossing of each column only) can pass the mean and still fail.
+        let (fewer, share) = move_fibers(&golden, wu, hu, usize::MAX, 1);
+        let by_mean = fibra_gl::compare_images(&out, w, h, &fewer, &golden, mean_only);
+        let by_all = fibra_gl::compare_images(&out, w, h, &fewer, &golden, GOLDEN);
+        println!(
+            "{name}: {share:.3} moved 1 px: mean-only tolerance {}, golden tolerance {}",
+            if by_mean.is_ok() { "passes" } else { "fails" },
+            if by_all.is_ok() { "passes" } else { "fails" },
+        );
+        assert!(
+            by_all.is_err(),
+            "{name}: {share} of the foreground moved passes"
+        );
+        if name == "straight_hair" {
+            assert!(
+                by_mean.is_ok(),
+                "the mean alone misses this (measured: mean 0.89)"
+            );
+        }
+        // Control: scattered pixels flipped entirely (1 % of the foreground) still pass.
+        let bg = most_common_pixel(&golden);
+        let mut jitter = golden.clone();
+        let fg: Vec<usize> = (0..wu * hu)
+            .filter(|&i| (0..3).any(|c| golden[i * 4 + c].abs_diff(bg[c]) > 8))
+            .collect();
+        for &i in fg.iter().step_by(100) {
+            jitter[i * 4..][..4].copy_from_slice(&bg);
+        }
+        let d = fibra_gl::compare_images(&out, w, h, &jitter, &golden, GOLDEN)
+            .unwrap_or_else(|e| panic!("{name}: 1 % of the pixels flipped must pass: {e}"));
+        assert!(d.changed > 0.0, "{name}");
+    }
+}
+
+/// Runs `probe_check_golden` in a child process: `CI` and `FIBRA_UPDATE_GOLDENS` as given,
+/// renderer `renderer`, golden folder `dir` (holding `probe.png` or not).
+fn run_golden_probe(dir: &Path, renderer: &str, ci: Option<&str>, update: bool) -> (bool, String) {
+    let mut cmd = std::process::Command::new(std::env::current_exe().unwrap());
+    cmd.args(["--ignored", "--exact", "probe_check_golden", "--nocapture"])
+        .env("FIBRA_PROBE_DIR", dir)
+        .env("FIBRA_PROBE_RENDERER", renderer)
+        .env_remove("CI")
+        .env_remove("FIBRA_UPDATE_GOLDENS");
+    if let Some(ci) = ci {
+        cmd.env("CI", ci);
+    }
+    if update {
+        cmd.env("FIBRA_UPDATE_GOLDENS", "1");
+    }
+    let out = cmd.output().unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    (out.status.success(), text)
+}
+
+fn probe_image() -> Vec<u8> {
+    (0..16u8)
+        .flat_map(|i| [i * 16, 255 - i * 16, 7, 255])
+        .collect()
+}
+
+#[test]
+#[ignore = "run by goldens_are_never_written_or_skipped_under_ci in a child process"]
+fn probe_check_golden() {
+    let dir = std::path::PathBuf::from(std::env::var_os("FIBRA_PROBE_DIR").unwrap());
+    let renderer = std::env::var("FIBRA_PROBE_RENDERER").unwrap();
+    let size = FrameSize {
+        width: 4,
+        height: 4,
+        msaa: 1,
+    };
+    let d = common::check_golden_in(&dir, &renderer, "probe", size, &probe_image(), GOLDEN);
+    println!("probe result: {d:?}");
+}
+
+#[test]
+fn goldens_are_never_written_or_skipped_under_ci() {
+    let dir = &common::output_dir().join(format!("golden-probe-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).unwrap();
+    let golden = dir.join("probe.png");
+    let llvmpipe = "llvmpipe (LLVM 19.1.7, 256 bits)";
+    let other = "NVIDIA H100 80GB HBM3/PCIe/SSE2";
+    for ci in ["true", "1"] {
+        let (ok, text) = run_golden_probe(dir, llvmpipe, Some(ci), true);
+        assert!(
+            !ok && text.contains("FIBRA_UPDATE_GOLDENS=1 is refused under CI"),
+            "{text}"
+        );
+        assert!(!golden.exists(), "CI={ci} wrote a golden");
+    }
+    // Outside CI the update writes the golden (so the refusal above is CI's doing).
+    let (ok, text) = run_golden_probe(dir, llvmpipe, None, true);
+    assert!(ok && text.contains("UPDATED golden"), "{text}");
+    assert_eq!(fibra_gl::read_png(&golden).unwrap().2, probe_image());
+    // Compared on llvmpipe, under CI or not.
+    let (ok, text) = run_golden_probe(dir, llvmpipe, Some("1"), false);
+    assert!(ok && text.contains("probe result: Some("), "{text}");
+    // Another renderer: a loud skip outside CI, a failure under it.
+    let (ok, text) = run_golden_probe(dir, other, None, false);
+    assert!(
+        ok && text.contains("SKIPPED golden comparison probe"),
+        "{text}"
+    );
+    assert!(text.contains("probe result: None"), "{text}");
+    for ci in ["true", "1"] {
+        let (ok, text) = run_golden_probe(dir, other, Some(ci), false);
+        assert!(
+            !ok && text.contains("goldens are llvmpipe's and this is NVIDIA"),
+            "{text}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(dir);
 }

@@ -220,14 +220,59 @@ pub fn renderer(
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Whether the context is Mesa's llvmpipe, the renderer the goldens were made with.
-pub fn is_llvmpipe(ctx: &HeadlessContext) -> bool {
-    ctx.renderer_info().renderer.contains("llvmpipe")
+/// The golden folder: `tests/golden` of fibra-gl.
+pub fn golden_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
 }
 
-/// Compares `rgba` with `tests/golden/NAME.png`; `FIBRA_UPDATE_GOLDENS=1` (re)writes it instead.
-/// Goldens are llvmpipe's: on another renderer the comparison is skipped (loudly) and `None`
-/// returned. A mismatch panics and leaves `NAME.new.png` and `NAME.diff.png` beside the golden.
+/// Golden tolerance. Fibers are about one pixel wide, so a sub-pixel change in float rounding
+/// (another llvmpipe build or SIMD width) flips single pixels entirely: no bound on the largest
+/// channel difference. The mean catches broad change (the fiber-type images differ from each
+/// other by ≥ 4× it, asserted in gpu_render.rs); the changed share catches change in a sparse
+/// image that the mean over a mostly empty picture misses: at most a tenth of the foreground
+/// may change. gpu_render.rs proves a quarter of the fibers moved one pixel fails it (35–38 %
+/// of the foreground changes), and a ninth moved fails it where the mean alone passes.
+pub const GOLDEN: fibra_gl::Tolerance = fibra_gl::Tolerance {
+    mean: 1.0,
+    max: 255,
+    changed: 0.1,
+};
+
+/// What [`check_golden`] does, from `FIBRA_UPDATE_GOLDENS`, `CI` and the renderer's name.
+#[derive(Debug, PartialEq, Eq)]
+pub enum GoldenAction {
+    /// Compare with the golden.
+    Compare,
+    /// (Re)write the golden: `FIBRA_UPDATE_GOLDENS=1` outside CI.
+    Update,
+    /// Not llvmpipe, outside CI: skip the comparison, saying why.
+    Skip(String),
+    /// Refused: a failure, saying why.
+    Fail(String),
+}
+
+/// The rules of [`check_golden`]: under CI (`CI=true` or `CI=1`) goldens are never written
+/// and a renderer other than llvmpipe (the goldens' renderer) is a failure, not a skip.
+pub fn golden_action(update: bool, ci: bool, renderer: &str) -> GoldenAction {
+    match (update, ci, renderer.contains("llvmpipe")) {
+        (true, true, _) => GoldenAction::Fail(
+            "FIBRA_UPDATE_GOLDENS=1 is refused under CI: CI compares with goldens, it never \
+             writes them"
+                .into(),
+        ),
+        (true, false, _) => GoldenAction::Update,
+        (false, _, true) => GoldenAction::Compare,
+        (false, true, false) => GoldenAction::Fail(format!(
+            "goldens are llvmpipe's and this is {renderer}: under CI the comparison must run \
+             (run CI on Mesa's llvmpipe)"
+        )),
+        (false, false, false) => {
+            GoldenAction::Skip(format!("goldens are llvmpipe's, this is {renderer}"))
+        }
+    }
+}
+
+/// Compares `rgba` with `tests/golden/NAME.png` (see [`check_golden_in`]).
 pub fn check_golden(
     ctx: &HeadlessContext,
     name: &str,
@@ -235,22 +280,40 @@ pub fn check_golden(
     rgba: &[u8],
     tolerance: fibra_gl::Tolerance,
 ) -> Option<fibra_gl::ImageDiff> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    let renderer = ctx.renderer_info().renderer;
+    check_golden_in(&golden_dir(), &renderer, name, size, rgba, tolerance)
+}
+
+/// Compares `rgba` with `DIR/NAME.png`; `FIBRA_UPDATE_GOLDENS=1` (re)writes it instead and
+/// returns `None`. Goldens are llvmpipe's: on another renderer the comparison is skipped
+/// (loudly) and `None` returned. Under CI both of those panic instead ([`golden_action`]). A
+/// mismatch panics and leaves `NAME.new.png` and `NAME.diff.png` beside the golden.
+pub fn check_golden_in(
+    dir: &std::path::Path,
+    renderer: &str,
+    name: &str,
+    size: fibra_gl::frame::FrameSize,
+    rgba: &[u8],
+    tolerance: fibra_gl::Tolerance,
+) -> Option<fibra_gl::ImageDiff> {
     let path = dir.join(format!("{name}.png"));
-    if std::env::var("FIBRA_UPDATE_GOLDENS").as_deref() == Ok("1") {
-        std::fs::create_dir_all(&dir).expect("golden folder");
-        fibra_gl::write_png(&path, size.width, size.height, rgba).unwrap_or_else(|e| panic!("{e}"));
-        eprintln!("UPDATED golden {}", path.display());
-        return None;
+    let update = std::env::var("FIBRA_UPDATE_GOLDENS").as_deref() == Ok("1");
+    match golden_action(update, fibra_testdata::in_ci(), renderer) {
+        GoldenAction::Fail(why) => panic!("golden {name}: {why}"),
+        GoldenAction::Skip(why) => {
+            eprintln!("SKIPPED golden comparison {name}: {why}");
+            None
+        }
+        GoldenAction::Update => {
+            std::fs::create_dir_all(dir).expect("golden folder");
+            fibra_gl::write_png(&path, size.width, size.height, rgba)
+                .unwrap_or_else(|e| panic!("{e}"));
+            eprintln!("UPDATED golden {}", path.display());
+            None
+        }
+        GoldenAction::Compare => Some(
+            fibra_gl::compare_to_golden(&path, size.width, size.height, rgba, tolerance)
+                .unwrap_or_else(|e| panic!("{e}")),
+        ),
     }
-    if !is_llvmpipe(ctx) {
-        eprintln!(
-            "SKIPPED golden comparison {name}: goldens are llvmpipe's, this is {}",
-            ctx.renderer_info().renderer
-        );
-        return None;
-    }
-    let d = fibra_gl::compare_to_golden(&path, size.width, size.height, rgba, tolerance)
-        .unwrap_or_else(|e| panic!("{e}"));
-    Some(d)
 }
