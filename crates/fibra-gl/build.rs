@@ -5,7 +5,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    // Read at run time, not with env!: a build script compiled in one checkout and reused from
+    // a copied target folder must embed the shaders of the checkout it builds.
+    let manifest = std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
+    let root = Path::new(&manifest).join("shaders");
     println!("cargo:rerun-if-changed=shaders");
     let mut files = Vec::new();
     if root.is_dir() {
