@@ -128,11 +128,48 @@ fn gpu_fibers_equal_cpu_fibers() {
             })
             .unwrap();
         let verts = data.len() / FLOATS;
-        let per_patch = 2 * (1 + 31) * 4 * 2; // 2 plies × (core + 31 fibers) × 4 segments × 2 ends
+        let (plies, fibers, segments) = (2u32, 31i32, 4u32);
+        // plies × (core + fibers) × segments × 2 ends
+        let per_patch = (plies * (1 + fibers as u32) * segments * 2) as usize;
         assert_eq!(
             verts,
             r.patch_count() as usize * per_patch,
             "every isoline segment captured"
+        );
+        // Each (patch, ply, fiber, segment) exactly once, both ends labelled alike and at
+        // t = j/segments and (j+1)/segments (llvmpipe's tessellator is 16.16 fixed point), so
+        // the CPU side below is rebuilt for every line of every patch, none twice.
+        let mut seen = std::collections::HashSet::new();
+        for seg in data.chunks_exact(2 * FLOATS) {
+            let (a, b) = (&seg[..FLOATS], &seg[FLOATS..]);
+            let label = |v: &[f32]| (v[15], v[8], v[13]);
+            assert_eq!(label(a), label(b), "both ends on one line of one patch");
+            let (patch, ply, fiber) = (a[15] as u32, a[8] as u32, a[13] as i32);
+            assert_eq!(
+                (patch as f32, ply as f32, fiber as f32),
+                label(a),
+                "integer labels"
+            );
+            assert!(patch < r.patch_count() && ply < plies, "{:?}", label(a));
+            assert!((-1..fibers).contains(&fiber), "fiber {fiber}");
+            let (t0, t1) = (a[14].min(b[14]), a[14].max(b[14]));
+            let j = (t0 * segments as f32).round() as u32;
+            let ulp16 = 1.0 / 65536.0;
+            assert!(j < segments, "t {t0}");
+            assert!((t0 - j as f32 / segments as f32).abs() <= ulp16, "t {t0}");
+            assert!(
+                (t1 - (j + 1) as f32 / segments as f32).abs() <= ulp16,
+                "t {t1}"
+            );
+            assert!(
+                seen.insert((patch, ply, fiber, j)),
+                "{patch}/{ply}/{fiber}/{j} twice"
+            );
+        }
+        assert_eq!(
+            seen.len(),
+            verts / 2,
+            "every (patch, ply, fiber, segment) once"
         );
         let flyaway_vertices = data.chunks(FLOATS).filter(|v| v[6] > 1.5).count();
         assert_eq!(
