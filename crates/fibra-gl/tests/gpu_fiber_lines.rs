@@ -189,9 +189,25 @@ fn reference_pass_matches_the_yarn_pass_when_all_fibers_are_real() {
         lines.begin(&cam, SIZE, SIZE, &pbr_only, None).unwrap();
         lines.draw(&batch).unwrap();
     });
+    let diff_pbr_only = fibra_gl::mean_abs_diff(&rt_pbr, &ex_pbr);
+    let rt_plain = render(&gl, || yarn.draw(&cam, SIZE, SIZE, &settings).unwrap());
+    let pbr_changes = fibra_gl::mean_abs_diff(&rt_pbr, &rt_plain);
+    let (pair_changed, pbr_changed) = (
+        fibra_gl::changed_share(&rt_pbr, &ex_pbr),
+        fibra_gl::changed_share(&rt_pbr, &rt_plain),
+    );
     println!(
-        "pbr alone: mean |Δ| {:.2}",
-        fibra_gl::mean_abs_diff(&rt_pbr, &ex_pbr)
+        "pbr alone: mean |Δ| {diff_pbr_only:.2}, {pair_changed:.3} of the foreground changed; \
+         pbr vs the plain fiber: mean |Δ| {pbr_changes:.2}, {pbr_changed:.3} changed"
+    );
+    assert!(
+        diff_pbr_only < 0.5 && pair_changed < 0.2,
+        "pbr alone: mean channel difference {diff_pbr_only}, {pair_changed} changed"
+    );
+    // Control: the physically based fiber changes most of the yarn, so the pair could differ.
+    assert!(
+        pbr_changed > 0.5 && pbr_changed > 4.0 * pair_changed,
+        "pbr changes only {pbr_changed} of the foreground: the pair shows nothing"
     );
     let flat = render(&gl, || {
         let plain = RenderSettings {
