@@ -63,6 +63,22 @@ fn flip(dir: &Path, a: &str, b: &str) -> f64 {
     out.trim().parse().unwrap()
 }
 
+/// Intersection over union of the foreground pixels (off the background by more than 8) of
+/// two images of one size.
+fn foreground_overlap(a: &Path, b: &Path) -> f64 {
+    let (_, _, a) = fibra_gl::read_png(a).unwrap();
+    let (_, _, b) = fibra_gl::read_png(b).unwrap();
+    assert_eq!(a.len(), b.len(), "images of one size");
+    let bg = fibra_gl::frame::background_rgba8();
+    let fg = |p: &[u8]| (0..3).any(|i| p[i].abs_diff(bg[i]) > 8);
+    let (mut both, mut either) = (0u64, 0u64);
+    for (p, q) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        both += u64::from(fg(p) && fg(q));
+        either += u64::from(fg(p) || fg(q));
+    }
+    both as f64 / either.max(1) as f64
+}
+
 fn foreground(path: &Path) -> f64 {
     let (_, _, rgba) = fibra_gl::read_png(path).unwrap();
     fibra_gl::frame::foreground_fraction(&rgba, fibra_gl::frame::background_rgba8(), 8)
@@ -177,6 +193,30 @@ fn tiny_scene_path_traces_within_a_minute() {
     let m = flip(d, "exact.png", "pt.png");
     println!("FLIP path-traced vs exact {m:.3}");
     assert!(m < 0.6, "the same camera and light: {m}");
+    // FLIP here is dominated by shading (diffuse path tracing against the exact pass's fiber
+    // shading) and noise, not by where the fibers are: the exact back view scored 0.240 against
+    // the path-traced image and the side view 0.297, both under 0.6, and the true pair 0.285.
+    // What the same camera must give is the same silhouette: the foreground of the two images
+    // overlaps, and far less so for the same scene seen from behind or from the side.
+    let overlap = |other: &str| foreground_overlap(&d.join("pt.png"), &d.join(other));
+    let same = overlap("exact.png");
+    for (name, azimuth) in [("back", "180"), ("side", "90")] {
+        let file = format!("exact_{name}.png");
+        let mut view = ex.clone();
+        view[3] = &file;
+        view.extend(["--azimuth", azimuth]);
+        ok_in(d, &view);
+        let other = overlap(&file);
+        println!("foreground overlap (IoU) path-traced vs exact {same:.3}, vs the {name} view {other:.3}");
+        assert!(
+            other < same - 0.05,
+            "the {name} view overlaps the path-traced image as much ({other}) as the same view ({same})"
+        );
+    }
+    assert!(
+        same > 0.9,
+        "path-traced and exact silhouettes overlap only {same}"
+    );
 }
 
 #[test]
