@@ -81,11 +81,14 @@ def test_usd_opens_the_stage_and_sees_the_curves(exported, expected):
     np.testing.assert_allclose(widths, 2 * expected["radius"], rtol=1e-6)
     assert curves.GetWidthsInterpolation() == UsdGeom.Tokens.vertex
 
+    # The extent against bounds computed here, not by the exporter: the OBJ's points grown by
+    # the fibers' radius, and OpenUSD's own computation from the stage's points and widths.
+    ref = obj_points(exported / "fibers.obj").astype(np.float64)
+    bound = np.array([ref.min(axis=0) - expected["radius"], ref.max(axis=0) + expected["radius"]])
     authored = np.array(curves.GetExtentAttr().Get(), dtype=np.float64)
-    np.testing.assert_allclose(authored[0], expected["extent_min"], rtol=1e-6, atol=1e-6)
-    np.testing.assert_allclose(authored[1], expected["extent_max"], rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(authored, bound, rtol=1e-6, atol=1e-6)
     computed = UsdGeom.Boundable.ComputeExtentFromPlugins(curves, Usd.TimeCode.Default())
-    np.testing.assert_allclose(authored, np.array(computed), rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(np.array(computed), bound, rtol=1e-6, atol=1e-6)
 
 
 def test_usd_validators_find_nothing_wrong(exported):

@@ -1,11 +1,12 @@
 //! Writes the files that the Python tests (`python/tests/test_export_*.py`) open with USD and
 //! Mitsuba. Ignored by default; the Python tests run it as
 //! `FIBRA_EXPORT_OUT=DIR cargo test -p fibra-io --test export_pyfixture -- --ignored`.
-//! It writes `fibers.{obj,ply,bcc,usda,txt,xml}` and `expected.json` (counts and extent).
+//! It writes `fibers.{obj,ply,bcc,usda,txt,xml}` and `expected.json` (the input's counts and
+//! radius; the Python tests compute bounds themselves).
 
 use std::path::PathBuf;
 
-use fibra_io::export::{open_sink, Bounds, ExportOptions, MitsubaOptions};
+use fibra_io::export::{open_sink, ExportOptions, MitsubaOptions};
 
 /// Twelve helical fibers twisted around the Y axis: a short yarn, 2 units long.
 fn yarn() -> Vec<(Vec<[f32; 3]>, f32)> {
@@ -57,19 +58,13 @@ fn write_fixture_files() {
         let summary = sink.finish().expect("finish");
         assert_eq!(summary.fibers, fibers.len() as u64);
     }
-    let mut bounds = Bounds::EMPTY;
-    for (p, r) in &fibers {
-        bounds.add_fiber(p, *r);
-    }
     let counts: Vec<String> = fibers.iter().map(|f| f.0.len().to_string()).collect();
     let vertices: usize = fibers.iter().map(|f| f.0.len()).sum();
     let json = format!(
         "{{\"fibers\": {}, \"vertices\": {vertices}, \"counts\": [{}], \"radius\": 0.05, \
-         \"extent_min\": {:?}, \"extent_max\": {:?}, \"meters_per_unit\": {}}}\n",
+         \"meters_per_unit\": {}}}\n",
         fibers.len(),
         counts.join(", "),
-        bounds.min,
-        bounds.max,
         opts.meters_per_unit,
     );
     std::fs::write(out.join("expected.json"), json).expect("write expected.json");
