@@ -489,11 +489,115 @@ mod tests {
         }
     }
 
+    /// The analytic centre lines of a model (in yarn radii) with their parameter ranges, in
+    /// the order and direction `sample_model` documents, computed here from the public curves.
+    #[allow(clippy::type_complexity)]
+    fn centre_lines(
+        kind: SampleKind,
+        o: &SampleOptions,
+    ) -> Vec<(Box<dyn Fn(f64) -> [f64; 3]>, f64, f64)> {
+        let (cols, rows) = (o.columns, o.rows);
+        let half = |n: u32| 0.5 * f64::from(n) * WEAVE_SPACING;
+        match kind {
+            SampleKind::Knit => (0..rows)
+                .map(|row| {
+                    let f: Box<dyn Fn(f64) -> [f64; 3]> =
+                        Box::new(move |t| knit_course(t, row, cols, rows));
+                    let t1 = TAU * f64::from(cols);
+                    // Odd rows run −x: from the end of the course to its start.
+                    if row % 2 == 1 {
+                        (f, t1, 0.0)
+                    } else {
+                        (f, 0.0, t1)
+                    }
+                })
+                .collect(),
+            SampleKind::Weave => {
+                let warps = (0..cols).map(|i| {
+                    let f: Box<dyn Fn(f64) -> [f64; 3]> =
+                        Box::new(move |t| weave_yarn(t, i, cols, rows));
+                    (f, -half(rows), half(rows))
+                });
+                let wefts = (0..rows).map(|j| {
+                    let f: Box<dyn Fn(f64) -> [f64; 3]> = Box::new(move |t| {
+                        let [y, x, z] = weave_yarn(t, j, rows, cols);
+                        [x, y, -z]
+                    });
+                    (f, -half(cols), half(cols))
+                });
+                warps.chain(wefts).collect()
+            }
+        }
+    }
+
+    /// In place of a `deterministic` test that compared f(x) with f(x): the output is pinned to
+    /// the documented formulas. Every control point lies on its yarn's analytic centre line
+    /// (`knit_course`, `weave_yarn`, within f32 rounding), the points advance along it, and the
+    /// yarn runs from one end of its curve to the other in the documented direction; the
+    /// spacing along it is `control_point_spacing_follows_points_per_unit`'s.
     #[test]
-    fn deterministic() {
-        for kind in SampleKind::ALL {
-            let o = SampleOptions::default_for(kind);
-            assert_eq!(sample_model(kind, &o), sample_model(kind, &o));
+    fn control_points_lie_on_the_analytic_centre_lines_in_order() {
+        let small = |kind| {
+            let mut o = SampleOptions::default_for(kind);
+            (o.columns, o.rows, o.yarn_radius) = (3, 5, 0.05);
+            o.points_per_unit = 1.0 / (1.5 * o.yarn_radius);
+            (kind, o)
+        };
+        let default = |kind| (kind, SampleOptions::default_for(kind));
+        for (kind, o) in [
+            default(SampleKind::Knit),
+            default(SampleKind::Weave),
+            small(SampleKind::Knit),
+            small(SampleKind::Weave),
+        ] {
+            let r = f64::from(o.yarn_radius);
+            let curves = sample_model(kind, &o);
+            let lines = centre_lines(kind, &o);
+            assert_eq!(curves.len(), lines.len(), "{kind}");
+            let mut worst = 0.0f64;
+            for (c, (f, ta, tb)) in curves.iter().zip(&lines) {
+                // Dense parameter grid from the start of the yarn to its end.
+                let n = ((tb - ta).abs() * 64.0).ceil() as usize;
+                let t_at = |k: usize| ta + (tb - ta) * k as f64 / n as f64;
+                let d2 = |t: f64, p: [f64; 3]| {
+                    let q = f(t);
+                    (0..3).map(|i| (q[i] - p[i]).powi(2)).sum::<f64>()
+                };
+                let mut k = 0;
+                for (i, p) in c.points.iter().enumerate() {
+                    let p = p.map(|v| f64::from(v) / r);
+                    // The nearest grid sample at or after the previous point's, then refined.
+                    let best = (k..=n)
+                        .min_by(|&a, &b| d2(t_at(a), p).total_cmp(&d2(t_at(b), p)))
+                        .unwrap();
+                    let lo_k = best.saturating_sub(1);
+                    let (mut lo, mut hi) = (t_at(lo_k), t_at((best + 1).min(n)));
+                    for _ in 0..100 {
+                        let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                        if d2(m1, p) < d2(m2, p) {
+                            hi = m2;
+                        } else {
+                            lo = m1;
+                        }
+                    }
+                    let dist = d2(0.5 * (lo + hi), p).sqrt();
+                    worst = worst.max(dist);
+                    assert!(
+                        dist < 1e-4,
+                        "{kind}: point {i} is {dist} r off its centre line"
+                    );
+                    assert!(best >= k, "{kind}: point {i} goes backwards");
+                    if i == 0 {
+                        assert!(best <= 1, "{kind}: the yarn starts at its curve's start");
+                    }
+                    k = best;
+                }
+                assert!(
+                    k + 1 >= n,
+                    "{kind}: the yarn ends at its curve's end ({k} of {n})"
+                );
+            }
+            println!("{kind}: worst control point {worst:.1e} r off the analytic centre line");
         }
     }
 
