@@ -28,6 +28,8 @@
 # under CI=true).
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+# Under CI (CI=true or CI=1, as the Rust tests read it) a missing prerequisite fails.
+in_ci() { case "${CI:-}" in true | 1) return 0 ;; *) return 1 ;; esac; }
 MODE=ci
 OUT=""
 PUBLISH=0
@@ -58,7 +60,7 @@ PY="${FIBRA_PYTHON:-python3}"
 export FIBRA_PYTHON="$PY"
 HAVE_MITSUBA=1
 if ! "$PY" -c "import mitsuba, numpy" 2>/dev/null; then
-    [ "${CI:-}" = true ] && { echo "error: Mitsuba 3 is required under CI=true: pip install mitsuba" >&2; exit 1; }
+    in_ci && { echo "error: Mitsuba 3 is required under CI=true: pip install mitsuba" >&2; exit 1; }
     echo "SKIPPED: path-traced column (python cannot import mitsuba: pip install mitsuba)" >&2
     HAVE_MITSUBA=0
 fi
@@ -161,7 +163,7 @@ if [ -f "$TRELLIS" ]; then
     scene trellis_middle "$PT_TRELLIS" "$TRELLIS" --zoom "$(zoom 12)"
     scene trellis_far "$PT_TRELLIS" "$TRELLIS"
 else
-    [ "${CI:-}" = true ] && { echo "error: $TRELLIS is missing (FIBRA_DATA) under CI=true" >&2; exit 1; }
+    in_ci && { echo "error: $TRELLIS is missing (FIBRA_DATA) under CI=true" >&2; exit 1; }
     echo "SKIPPED: trellis views ($TRELLIS not found; set FIBRA_DATA)" >&2
 fi
 
