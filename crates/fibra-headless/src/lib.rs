@@ -17,9 +17,18 @@
 //! Several contexts in one process are fine, one per thread (each test thread makes its own);
 //! they share nothing.
 //!
-//! ```compile_fail
+//! ```compile_fail,E0277
 //! fn needs_send<T: Send>() {}
 //! needs_send::<fibra_headless::HeadlessContext>(); // a context stays on its thread
+//! ```
+//!
+//! The same lines compile for a type that is `Send`, so the block above fails for the missing
+//! `Send` alone (stable rustdoc does not check the error code; these doctests run in
+//! `scripts/test.sh` through `cargo test --doc`):
+//!
+//! ```
+//! fn needs_send<T: Send>() {}
+//! needs_send::<fibra_headless::RendererInfo>();
 //! ```
 
 use std::ffi::{c_void, CStr, CString};
@@ -208,6 +217,11 @@ fn open_device(device: &Device) -> Result<Opened, String> {
     Err(last_error)
 }
 
+/// Whether we run under CI (`CI=true` or `CI=1`), as `fibra_testdata::in_ci` reads it.
+fn in_ci() -> bool {
+    matches!(std::env::var("CI").as_deref(), Ok("true") | Ok("1"))
+}
+
 /// A context for a GPU test, or `None` after a loud SKIPPED line when there is no EGL device.
 ///
 /// # Panics
@@ -216,7 +230,7 @@ pub fn require_gpu_for_tests() -> Option<HeadlessContext> {
     match HeadlessContext::new() {
         Ok(ctx) => Some(ctx),
         Err(e) => {
-            if matches!(std::env::var("CI").as_deref(), Ok("true") | Ok("1")) {
+            if in_ci() {
                 panic!("GPU test cannot run under CI=true: {e}");
             }
             eprintln!("SKIPPED: GPU test needs an OpenGL 4 context: {e}");
