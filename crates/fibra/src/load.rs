@@ -88,14 +88,35 @@ pub fn yarn(args: &YarnArgs) -> Result<YarnParams> {
 /// Read a model file: a yarn-level model, or a garment mesh knitted on load (with the knit's
 /// yarn colours).
 pub fn model(path: &Path, args: &ClothArgs) -> Result<(BccFile, Option<Vec<[f32; 3]>>)> {
-    if is_mesh(path) {
-        let (_, knit) = args.knit.knit(path, args.yarn_radius)?;
-        let curves = knit.yarns.iter().map(|y| y.points.clone()).collect();
-        let colors =
-            (knit.options.coloring != fibra_knit::Coloring::None).then(|| knit_colors(&knit));
-        return Ok((args.knit.model_of(&knit, curves), colors));
+    model_and_knit(path, args).map(|(m, c, _)| (m, c))
+}
+
+/// [`model`], and a description of the knit when the model was knitted from a mesh.
+pub fn model_and_knit(
+    path: &Path,
+    args: &ClothArgs,
+) -> Result<(BccFile, Option<Vec<[f32; 3]>>, Option<String>)> {
+    if !is_mesh(path) {
+        return Ok((fibra_io::read_model(path).map_err(io)?, None, None));
     }
-    Ok((fibra_io::read_model(path).map_err(io)?, None))
+    let (mesh, knit) = args.knit.knit(path, args.yarn_radius)?;
+    let curves = knit.yarns.iter().map(|y| y.points.clone()).collect();
+    let colors = (knit.options.coloring != fibra_knit::Coloring::None).then(|| knit_colors(&knit));
+    let o = &knit.options;
+    let about = format!(
+        "mesh             {} triangles, area {:.4}, {} panels (UV islands)\n\
+         knit             {}, {} stitches in {} yarns (one per row run), stitch {:.5} x {:.5} model units, yarn radius {:.5}",
+        mesh.tris.len(),
+        mesh.area(),
+        knit.panels.len(),
+        o.pattern,
+        knit.stitches,
+        knit.yarns.len(),
+        o.stitch_width,
+        o.row_height,
+        knit.yarn_radius
+    );
+    Ok((args.knit.model_of(&knit, curves), colors, Some(about)))
 }
 
 /// What a command loads: the model, its cloth, and per-curve colours when the model carries
@@ -104,6 +125,8 @@ pub struct Loaded {
     pub model: BccFile,
     pub cloth: Cloth,
     pub colors: Option<Vec<[f32; 3]>>,
+    /// What the knitter made, for a mesh.
+    pub knit: Option<String>,
 }
 
 /// Curves of a model in the form the cloth builder takes.
@@ -142,7 +165,7 @@ pub fn cloth(path: &Path, args: &ClothArgs) -> Result<Loaded> {
             bail!("--yarn-radius must be a positive number, got {r}");
         }
     }
-    let (m, colors) = model(path, args)?;
+    let (m, colors, knit) = model_and_knit(path, args)?;
     check_extent(&m, path)?;
     let params = yarn(&args.yarn)?;
     // A knit knows its yarn radius: the gauge's (or the one given).
@@ -161,6 +184,7 @@ pub fn cloth(path: &Path, args: &ClothArgs) -> Result<Loaded> {
         model: m,
         cloth,
         colors,
+        knit,
     })
 }
 

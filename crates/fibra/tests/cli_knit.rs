@@ -32,6 +32,8 @@ fn knit_writes_a_model_every_command_takes() {
     let (b, _) = ok_in(dir, &["info", "quad.obj"]);
     let line = |t: &str, k: &str| t.lines().find(|l| l.starts_with(k)).unwrap().to_string();
     assert_eq!(line(&a, "curves"), line(&b, "curves"));
+    assert!(line(&b, "knit").contains("stockinette"), "{b}");
+    assert!(line(&b, "mesh").contains("2 triangles"), "{b}");
     assert_eq!(line(&a, "control points"), line(&b, "control points"));
     // At 22 x 30 stitches per 10 cm a 6 x 4 cm piece has 13 columns and 11 rows of loops.
     let curves: usize = line(&a, "curves")

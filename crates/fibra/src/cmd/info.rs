@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The yarn-level model (.bcc, or a text curve file).
+    /// The yarn-level model (.bcc, or a text curve file), or a garment mesh to knit.
     pub model: PathBuf,
     #[command(flatten)]
     pub cloth: ClothArgs,
@@ -61,7 +61,10 @@ pub fn segment_stats(m: &BccFile) -> SegmentStats {
 
 pub fn run(a: Args) -> Result<()> {
     let load::Loaded {
-        model: m, cloth, ..
+        model: m,
+        cloth,
+        knit,
+        ..
     } = load::cloth(&a.model, &a.cloth)?;
     let closed = m.curves.iter().filter(|c| c.closed).count();
     let (mut lo, mut hi) = (
@@ -82,6 +85,9 @@ pub fn run(a: Args) -> Result<()> {
         CurveType::Polyline => "PL (polyline)",
     };
     println!("model            {}", a.model.display());
+    if let Some(k) = knit {
+        println!("{k}");
+    }
     println!("file info        {:?}", m.info_text());
     println!("curve type       {kind}");
     println!("up axis          {axis} (upDimension {})", m.up_dimension);
