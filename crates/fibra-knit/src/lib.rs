@@ -39,6 +39,7 @@ pub mod locate;
 pub mod panels;
 pub mod pattern;
 pub mod project;
+pub mod relax;
 pub mod stitch;
 pub mod surface;
 pub mod surfaces;
@@ -108,6 +109,9 @@ pub struct KnitOptions {
     /// Yarn radius in model units (default: from the gauge).
     pub yarn_radius: Option<f64>,
     pub coloring: Coloring,
+    /// Push yarns that come too close apart after the placement ([`relax`]); off by default
+    /// (it helps the knit/purl patterns, costs a minute on a whole garment).
+    pub relax: bool,
 }
 
 impl KnitOptions {
@@ -126,6 +130,7 @@ impl KnitOptions {
             pattern: Pattern::built_in("stockinette").expect("built in"),
             yarn_radius: None,
             coloring: Coloring::None,
+            relax: false,
         })
     }
 
@@ -193,6 +198,8 @@ pub struct Knit {
     /// Every knitted stitch: (panel, column, row, stitch-space → surface triangle).
     pub stitches: usize,
     pub warnings: Vec<String>,
+    /// What the relaxation did (`None` when it was off).
+    pub relax: Option<relax::RelaxReport>,
 }
 
 /// A knitted panel's stitch space, kept to measure the knit ([`Knit::measure`] and tests).
@@ -372,6 +379,9 @@ pub fn knit_with_spaces(
             .collect();
         yarns.extend(built);
     }
+    let relaxed = opts
+        .relax
+        .then(|| relax::relax(&mut yarns, &surface, radius));
     if yarns.is_empty() {
         return Err(KnitError::NoStitches {
             w: opts.stitch_width,
@@ -386,6 +396,7 @@ pub fn knit_with_spaces(
             panels: infos,
             stitches: total,
             warnings,
+            relax: relaxed,
         },
         spaces,
     ))

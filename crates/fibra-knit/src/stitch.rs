@@ -6,7 +6,7 @@
 //! is the plain-knit loop ([`fibra_model::samples::knit_loop`], yarn radii) one stitch after the
 //! other, `s = c + x/W`, `r = k + ½ + y/H`, offset `z·ρ·S(τ)` along the normal (ρ the yarn radius).
 //! The sign `S` is the pattern's: along the legs and feet it is the stitch's own (+1 knit,
-//! −1 purl), blended with a smoothstep over ±0.6 rad about each foot where a knit meets a purl
+//! −1 purl), blended with a smoothstep over ±0.2 rad about each foot where a knit meets a purl
 //! (the yarn crosses the fabric's mid-plane between them, as in a rib); over the head
 //! (|t − π| < π/4, where the depth `cos 2t` changes sign, blended over ±0.3 rad) it is the sign
 //! of the stitch above, whose legs pass through this head from the other side. The line is
@@ -34,14 +34,16 @@ pub struct Run {
 
 /// Dense samples per stitch before resampling.
 const SAMPLES_PER_STITCH: usize = 64;
-/// Half-width (radians of t) of the knit–purl blend about a foot.
-const FOOT_BLEND: f64 = 0.6;
+/// Half-width (radians of t) of the knit–purl blend about a foot: narrow, so that the yarn
+/// crosses the mid-plane between the two legs below rather than over one of them (seed's
+/// closest approach: 0.69 r at 0.6, 0.98 at 0.3, 1.21 at 0.2).
+const FOOT_BLEND: f64 = 0.2;
 /// Half-width (radians of t) of the head's blend.
 const HEAD_BLEND: f64 = 0.3;
 /// Depth factor of feet that lie over a row of the other kind (garter, seed), and the range
 /// of distance from the foot (radians of t) over which it fades to 1. Searched on the flat
-/// lattice (`examples/dbg_pattern.rs`): 3 lifts garter's closest approach from 0.05 r to 1.41 r
-/// and seed's from 0.38 r to 0.69 r; more makes a fabric thicker than any real one.
+/// lattice: 3 lifts garter's closest approach from 0.05 r to 1.42 r; more makes a fabric thicker
+/// than any real one.
 const FOOT_DEPTH: f64 = 3.0;
 const FOOT_DEEP: (f64, f64) = (0.7, 1.3);
 

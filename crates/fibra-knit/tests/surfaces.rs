@@ -131,19 +131,44 @@ fn doubly_curved_surfaces() {
 #[test]
 fn every_pattern_knits() {
     let mesh = BuiltIn::Plane.mesh(16);
+    // A coarser gauge (11 x 15 per 10 cm): the same loops, a quarter of the stitches.
+    let coarse = |p: &str| {
+        let mut o = KnitOptions::from_gauge(11.0, 15.0, 1.0).unwrap();
+        o.pattern = Pattern::built_in(p).unwrap();
+        o
+    };
     for p in BUILT_IN {
-        let k = knit(&mesh, &opts(p)).unwrap();
-        let c = contact_distances(&k);
-        println!("{p}: closest other yarn (r): {c}");
+        let k = knit(&mesh, &coarse(p)).unwrap();
+        let placed = contact_distances(&k);
+        let mut o = coarse(p);
+        o.relax = true;
+        let k = knit(&mesh, &o).unwrap();
+        let relaxed = contact_distances(&k);
+        let r = k.relax.unwrap();
+        println!(
+            "{p}: closest other yarn (r), placed: {placed}\n  relaxed ({} points moved, {} iterations): {relaxed}",
+            r.moved, r.iterations
+        );
         // Knit/purl columns (rib) stay near the plain knit; purl rows over knit rows (garter,
-        // seed) come closer: the placement's known weakness, bounded here so it cannot grow.
-        let floor = match p {
-            "stockinette" | "reverse" => 2.0,
-            "rib1x1" | "rib2x2" => 1.4,
-            "garter" => 1.3,
-            _ => 0.6,
+        // seed) come closer: the placement's known weakness, bounded here so it cannot grow,
+        // and the relaxation must improve on it.
+        let (floor_placed, floor_relaxed) = match p {
+            "stockinette" | "reverse" => (2.0, 2.0),
+            "rib1x1" => (1.4, 1.65),
+            "rib2x2" => (1.65, 1.65),
+            "garter" => (1.4, 1.5),
+            _ => (1.15, 1.1),
         };
-        assert!(c.min >= floor && c.p01 >= floor, "{p}: {c}");
+        assert!(placed.min >= floor_placed, "{p}: {placed}");
+        assert!(relaxed.min >= floor_relaxed, "{p}: {relaxed}");
+        // Where the placement leaves contacts the relaxation can reach (garter, 1x1 rib), it
+        // must improve on them (seed's are crossings it cannot undo: it stays near 1.1-1.2).
+        if matches!(p, "garter" | "rib1x1") {
+            assert!(
+                relaxed.min > placed.min + 0.05,
+                "{p}: {placed} -> {relaxed}"
+            );
+        }
     }
 }
 

@@ -37,6 +37,10 @@ pub struct KnitArgs {
     /// k/p rows (a chart: top line = top row).
     #[arg(long, default_value = "stockinette")]
     pub pattern: String,
+    /// After the placement, push yarns that come too close apart along the normal (helps the
+    /// knit/purl patterns: garter, rib; about a minute on a whole garment).
+    #[arg(long)]
+    pub relax: bool,
     /// Make UVs for a mesh that has none: planar, cylindrical or box projection.
     #[arg(long, value_enum)]
     pub project: Option<ProjectArg>,
@@ -152,6 +156,7 @@ impl KnitArgs {
             }
         };
         o.yarn_radius = yarn_radius.map(f64::from);
+        o.relax = self.relax;
         o.coloring = match self.knit_colors {
             KnitColors::None => Coloring::None,
             KnitColors::Stripes => {

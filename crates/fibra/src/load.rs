@@ -1,5 +1,6 @@
 //! Loading what every command needs: a model, a yarn type, and the cloth made of both.
 
+use crate::cmd::render::ModelColors;
 use crate::knit_args::{is_mesh, knit_colors, KnitArgs};
 use anyhow::{bail, Context, Result};
 use fibra_io::bcc::{BccFile, CurveType};
@@ -87,7 +88,7 @@ pub fn yarn(args: &YarnArgs) -> Result<YarnParams> {
 
 /// Read a model file: a yarn-level model, or a garment mesh knitted on load (with the knit's
 /// yarn colours).
-pub fn model(path: &Path, args: &ClothArgs) -> Result<(BccFile, Option<Vec<[f32; 3]>>)> {
+pub fn model(path: &Path, args: &ClothArgs) -> Result<(BccFile, ModelColors)> {
     model_and_knit(path, args).map(|(m, c, _)| (m, c))
 }
 
@@ -95,7 +96,7 @@ pub fn model(path: &Path, args: &ClothArgs) -> Result<(BccFile, Option<Vec<[f32;
 pub fn model_and_knit(
     path: &Path,
     args: &ClothArgs,
-) -> Result<(BccFile, Option<Vec<[f32; 3]>>, Option<String>)> {
+) -> Result<(BccFile, ModelColors, Option<String>)> {
     if !is_mesh(path) {
         return Ok((fibra_io::read_model(path).map_err(io)?, None, None));
     }
@@ -124,7 +125,7 @@ pub fn model_and_knit(
 pub struct Loaded {
     pub model: BccFile,
     pub cloth: Cloth,
-    pub colors: Option<Vec<[f32; 3]>>,
+    pub colors: ModelColors,
     /// What the knitter made, for a mesh.
     pub knit: Option<String>,
 }

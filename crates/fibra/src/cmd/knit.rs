@@ -97,6 +97,12 @@ pub fn run(a: Args) -> Result<()> {
         knit.yarn_radius,
         knit_s
     );
+    if let Some(r) = &knit.relax {
+        eprintln!(
+            "relaxed: closest control points {:.3} -> {:.3} yarn radii ({} points moved, {} iterations)",
+            r.before, r.after, r.moved, r.iterations
+        );
+    }
     if a.report {
         report(&mesh, &knit)?;
     }
