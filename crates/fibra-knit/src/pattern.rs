@@ -84,48 +84,58 @@ impl fmt::Display for Pattern {
     }
 }
 
+/// A chart: lines of one-character cells (spaces ignored, `#` comments and blank lines
+/// skipped), every row as long as the first, at most 1024 × 1024, the top line the top row;
+/// returned with row 0 at the bottom. `cell` reads one character.
+pub fn parse_chart<T>(
+    text: &str,
+    what: &str,
+    cell: impl Fn(char) -> Result<T, String>,
+) -> Result<Vec<Vec<T>>, String> {
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("");
+        let row = line
+            .chars()
+            .filter(|c| !c.is_whitespace())
+            .map(|c| cell(c).map_err(|e| format!("line {}: {e}", i + 1)))
+            .collect::<Result<Vec<_>, _>>()?;
+        if !row.is_empty() {
+            rows.push(row);
+        }
+    }
+    if rows.is_empty() {
+        return Err(format!("the {what} has no cells"));
+    }
+    let w = rows[0].len();
+    if let Some(bad) = rows.iter().position(|r| r.len() != w) {
+        return Err(format!(
+            "the {what}'s rows differ in length: row {} has {} cells, the first {w}",
+            bad + 1,
+            rows[bad].len()
+        ));
+    }
+    if rows.len() > 1024 || w > 1024 {
+        return Err(format!("a {what} is at most 1024 × 1024 cells"));
+    }
+    rows.reverse();
+    Ok(rows)
+}
+
 impl FromStr for Pattern {
     type Err = String;
     /// A user grid: lines of `k`/`p` (spaces ignored), top line = top row.
     fn from_str(text: &str) -> Result<Pattern, String> {
-        let mut rows = Vec::new();
-        for (i, line) in text.lines().enumerate() {
-            let line = line.split('#').next().unwrap_or("");
-            let cells: Vec<char> = line.chars().filter(|c| !c.is_whitespace()).collect();
-            if cells.is_empty() {
-                continue;
-            }
-            let row = cells
-                .iter()
-                .map(|c| match c.to_ascii_lowercase() {
-                    'k' => Ok(Stitch::Knit),
-                    'p' => Ok(Stitch::Purl),
-                    other => Err(format!(
-                        "line {}: `{other}` is not a stitch (use k for knit, p for purl)",
-                        i + 1
-                    )),
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            rows.push(row);
-        }
-        if rows.is_empty() {
-            return Err("the pattern has no stitches (lines of k and p)".into());
-        }
-        let w = rows[0].len();
-        if let Some(bad) = rows.iter().position(|r| r.len() != w) {
-            return Err(format!(
-                "pattern rows differ in length: row {} has {} stitches, the first {w}",
-                bad + 1,
-                rows[bad].len()
-            ));
-        }
-        if rows.len() > 1024 || w > 1024 {
-            return Err("a pattern repeat is at most 1024 × 1024 stitches".into());
-        }
-        rows.reverse();
+        let cells = parse_chart(text, "pattern", |c| match c.to_ascii_lowercase() {
+            'k' => Ok(Stitch::Knit),
+            'p' => Ok(Stitch::Purl),
+            other => Err(format!(
+                "`{other}` is not a stitch (use k for knit, p for purl)"
+            )),
+        })?;
         Ok(Pattern {
             name: "custom".into(),
-            cells: rows,
+            cells,
         })
     }
 }

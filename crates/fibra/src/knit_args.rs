@@ -243,36 +243,10 @@ pub fn knit_colors(knit: &Knit) -> Vec<[f32; 3]> {
 fn read_chart(path: &Path) -> Result<Vec<Vec<u8>>> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the colour chart: {}", path.display()))?;
-    let mut rows = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line = line.split('#').next().unwrap_or("");
-        let cells: Vec<char> = line.chars().filter(|c| !c.is_whitespace()).collect();
-        if cells.is_empty() {
-            continue;
-        }
-        let row = cells
-            .iter()
-            .map(|c| {
-                c.to_digit(10).map(|d| d as u8).ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "line {}: `{c}` is not a palette index 0-9: {}",
-                        i + 1,
-                        path.display()
-                    )
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
-        rows.push(row);
-    }
-    if rows.is_empty() {
-        bail!("the colour chart has no cells: {}", path.display());
-    }
-    if rows.iter().any(|r| r.len() != rows[0].len()) {
-        bail!(
-            "the colour chart's rows differ in length: {}",
-            path.display()
-        );
-    }
-    rows.reverse();
-    Ok(rows)
+    fibra_knit::pattern::parse_chart(&text, "colour chart", |c| {
+        c.to_digit(10)
+            .map(|d| d as u8)
+            .ok_or_else(|| format!("`{c}` is not a palette index 0-9"))
+    })
+    .map_err(|e| anyhow::anyhow!("{e}: {}", path.display()))
 }
