@@ -191,6 +191,24 @@ fn colours_beside_the_model_are_read_by_render() {
         ],
     );
     assert!(dir.join("q.png").is_file());
+    // And into the exact reference.
+    ok_in(
+        dir,
+        &[
+            "reference",
+            "--exact",
+            "quad.obj",
+            "-o",
+            "r.png",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--msaa",
+            "1",
+        ],
+    );
+    assert!(dir.join("r.png").is_file());
 }
 
 #[test]
