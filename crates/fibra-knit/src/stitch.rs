@@ -1,8 +1,7 @@
 //! Stitches on a panel's lattice, and the yarn centre line of each run of them.
 //!
-//! How it works: stitch `(c, k)` is kept when nine points of its loop's box in stitch space,
-//! `s ∈ {c, c+½, c+1}` × `r ∈ {k+½−R, k+½, k+½+R}` (R = [`crate::LOOP_REACH_ROWS`]), lie on the
-//! panel. A run is a maximal row of kept stitches of one colour. Its centre line, in stitch space,
+//! How it works: stitch `(c, k)` is kept when nine points of its loop's outline in stitch space
+//! ([`LOOP_HULL`]: its feet, the corners of its head, the middle of its sides) lie on the panel. A run is a maximal row of kept stitches of one colour. Its centre line, in stitch space,
 //! is the plain-knit loop ([`fibra_model::samples::knit_loop`], yarn radii) one stitch after the
 //! other, `s = c + x/W`, `r = k + ½ + y/H`, offset `z·ρ·S(τ)` along the normal (ρ the yarn radius).
 //! The sign `S` is the pattern's: along the legs and feet it is the stitch's own (+1 knit,
@@ -21,6 +20,23 @@ use crate::{
 use fibra_model::samples::{knit_loop, KNIT_ROW, KNIT_WIDTH};
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};
+
+/// Points of a loop's outline in its cell (stitch units from the cell's left edge, rows from
+/// its row's centre): the feet, the head's corners, the middle of each side, the centre, from
+/// the loop curve (feet at y = −h + e, the head's top at h + e between x = 0.14 W and 0.86 W).
+const LOOP_HULL: [(f64, f64); 9] = [
+    (0.0, -FEET_ROWS),
+    (1.0, -FEET_ROWS),
+    (0.0, 0.0),
+    (1.0, 0.0),
+    (0.5, 0.0),
+    (0.14, LOOP_REACH_ROWS),
+    (0.86, LOOP_REACH_ROWS),
+    (0.5, LOOP_REACH_ROWS),
+    (0.5, -FEET_ROWS),
+];
+/// How far below its row's centre a loop's feet lie, in rows: (h − e) / H.
+const FEET_ROWS: f64 = (fibra_model::samples::KNIT_H - fibra_model::samples::KNIT_E) / KNIT_ROW;
 
 /// A run of consecutive stitches of one row.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,12 +95,10 @@ pub fn runs(space: &PanelSpace, pattern: &Pattern, coloring: &Coloring, panel: u
     let mut out = Vec::new();
     for k in lo.y.floor() as i64..=hi.y.floor() as i64 {
         let kept = |c: i64| {
-            let rc = k as f64 + 0.5;
-            [c as f64, c as f64 + 0.5, c as f64 + 1.0].iter().all(|&s| {
-                [rc - LOOP_REACH_ROWS, rc, rc + LOOP_REACH_ROWS]
-                    .iter()
-                    .all(|&r| space.contains(s, r))
-            })
+            let (rc, c) = (k as f64 + 0.5, c as f64);
+            LOOP_HULL
+                .iter()
+                .all(|&(s, r)| space.contains(c + s, rc + r))
         };
         let mut c = c_lo;
         while c <= cols {
