@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # libllvm19 lets Mitsuba 3 use its fast llvm_ad_rgb variant (scalar_rgb works without it).
-packages=(libegl1 libegl-mesa0 libgl1-mesa-dri xvfb xauth python3-venv libllvm19)
+# ffmpeg encodes `fibra render -o out.mp4` (and its tests decode it back with ffprobe/ffmpeg).
+packages=(libegl1 libegl-mesa0 libgl1-mesa-dri xvfb xauth python3-venv libllvm19 ffmpeg)
 missing=()
 for p in "${packages[@]}"; do
     dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

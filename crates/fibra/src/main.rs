@@ -1,13 +1,16 @@
 //! `fibra`: fiber-level cloth from yarn-level models.
 //!
 //! Subcommands: `generate` (every fiber of a model to a file), `yarn` (one straight yarn),
-//! `info`, `presets`, `sample` (built-in knit and weave models), `render` (the GPU renderer). Errors print one line and exit
+//! `info`, `presets`, `sample` (built-in knit and weave models), `render` (the GPU renderer: a still, or a sequence to PNGs, GIF or MP4). Errors print one line and exit
 //! with status 1; progress and timings go to stderr.
 
+mod camera_path;
 mod cmd;
+mod disk;
 mod knit_args;
 mod load;
 mod progress;
+mod video;
 
 use clap::{Parser, Subcommand};
 

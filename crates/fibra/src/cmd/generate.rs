@@ -71,6 +71,12 @@ pub fn run(a: Args) -> Result<()> {
     };
     let sink: Box<dyn FiberSink> = match &a.output {
         Some(out) => {
+            let vertices = estimate_vertices(&cloth, &opts);
+            crate::disk::check_fits(
+                out,
+                estimate_bytes(out, vertices),
+                &format!("about {vertices} fiber vertices"),
+            )?;
             // Ctrl-C is caught before the temporary output exists (see progress::interrupted).
             progress::interrupted();
             open_sink(out, &export).map_err(load::io)?
@@ -78,6 +84,47 @@ pub fn run(a: Args) -> Result<()> {
         None => Box::new(CountingSink::default()),
     };
     write_fibers(&cloth, &opts, sink, a.output.as_deref())
+}
+
+/// The vertices `generate` will write, without sweeping a fiber: per curve, the samples
+/// `CurveSamples` takes (`ceil(segment length / step)` per segment, one more at the end) times
+/// the fibers of every ply.
+pub fn estimate_vertices(cloth: &Cloth, opts: &GenOptions) -> u64 {
+    let t = &cloth.table;
+    let per_ply = opts
+        .fibers_per_ply
+        .map_or(t.fibers_per_ply, |n| n.min(t.fibers_per_ply)) as u64;
+    let fibers = t.ply_count as u64 * per_ply;
+    let step = (opts.step.unwrap_or(cloth.params.z_step) * cloth.yarn_scale).max(1e-9) as f64;
+    let samples: f64 = cloth
+        .curves
+        .iter()
+        .map(|c| {
+            c.arc_length
+                .windows(2)
+                .map(|w| ((w[1] - w[0]) as f64 / step).ceil().max(1.0))
+                .sum::<f64>()
+                + 1.0
+        })
+        .sum();
+    (samples * fibers as f64).min(u64::MAX as f64 / 64.0) as u64
+}
+
+/// The bytes of `vertices` fiber vertices in the format of `out`, on the high side: measured
+/// on the knit sample (bytes per vertex: OBJ 40, PLY 16, BCC 12, USDA 51, Mitsuba text 45),
+/// plus a fifth.
+pub fn estimate_bytes(out: &Path, vertices: u64) -> u64 {
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let per_vertex = match ext.as_deref() {
+        Some("ply") => 20,
+        Some("bcc") => 15,
+        Some("usda") | Some("usd") => 62,
+        Some("txt") => 54,
+        _ => 48,
+    };
+    vertices.saturating_mul(per_vertex) + 64 * 1024
 }
 
 /// Generate `cloth` into `sink` with a progress bar, Ctrl-C handling and a summary line.

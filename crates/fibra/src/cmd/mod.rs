@@ -8,6 +8,7 @@ pub mod presets;
 pub mod reference;
 pub mod render;
 pub mod sample;
+pub mod sequence;
 #[cfg(feature = "viewer")]
 pub mod view;
 pub mod yarn;

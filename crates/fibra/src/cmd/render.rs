@@ -1,7 +1,10 @@
 //! `fibra render [MODEL] -o out.png`: the real-time renderer, headless, to a PNG.
 
+use crate::camera_path::{CameraArgs, CameraMotion};
 use crate::cmd::sample::sample_file;
+use crate::cmd::sequence::{self, parse_frame_range, StillCloth};
 use crate::load::{self, ClothArgs};
+use crate::video::OutputKind;
 use anyhow::{bail, Context, Result};
 use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
 use fibra_gl::frame::{bind_and_clear, new_target, FrameSize};
@@ -20,7 +23,7 @@ pub struct Args {
     /// The yarn-level model (.bcc or text curves), or a garment mesh to knit (.obj, .gltf,
     /// .glb, builtin:plane|cylinder|sphere|torus); default: the built-in knit sample.
     pub model: Option<PathBuf>,
-    /// The PNG to write.
+    /// The PNG to write; for a sequence a PNG pattern (`out/%04d.png`), a `.gif` or an `.mp4`.
     #[arg(short, long)]
     pub output: PathBuf,
     #[command(flatten)]
@@ -30,9 +33,19 @@ pub struct Args {
     /// Print patches drawn, fiber segments generated and GPU time.
     #[arg(long)]
     pub stats: bool,
-    /// Render this many frames and report the mean time (benchmarks).
-    #[arg(long, default_value_t = 1)]
-    pub frames: u32,
+    /// A still: render this many frames and report the mean time (benchmarks). An
+    /// animation: its number of frames.
+    #[arg(long)]
+    pub frames: Option<u32>,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+    /// Frames per second of a GIF or MP4 (and the time step of --camera-path).
+    #[arg(long, default_value_t = 24.0)]
+    pub fps: f32,
+    /// Render only frames A to B-1 of the sequence (`A..B`, `A..` to the end), numbered as in
+    /// the whole sequence, so that parts of a long job can run apart.
+    #[arg(long, value_name = "A..B")]
+    pub frame_range: Option<String>,
 }
 
 /// Image, camera and component options (shared with `fibra view` later).
@@ -381,15 +394,38 @@ pub fn render_rgba(
 
 pub fn run(a: Args) -> Result<()> {
     a.view.validate()?;
-    if a.output
-        .extension()
-        .is_none_or(|e| !e.eq_ignore_ascii_case("png"))
-    {
-        bail!("the output must be a .png file: {}", a.output.display());
+    let kind = OutputKind::of(&a.output)?;
+    let motion = a.camera.motion()?;
+    if motion != CameraMotion::Fixed || kind != OutputKind::Png || a.frame_range.is_some() {
+        let (up, cloth, own) = cloth_of(a.model.as_deref(), &a.cloth)?;
+        let colors = a.view.colors_or(own)?;
+        let mut frames = StillCloth(Some(cloth.clone()));
+        let seq = sequence::Sequence {
+            up,
+            first: &cloth,
+            cloth: &mut frames,
+            camera: motion,
+            view: &a.view,
+            colors: &colors,
+            fps: a.fps,
+            range: a
+                .frame_range
+                .as_deref()
+                .map(parse_frame_range)
+                .transpose()
+                .map_err(|e| anyhow::anyhow!("--frame-range: {e}"))?,
+        };
+        return sequence::render(seq, &a.output);
     }
+    let frames = a.frames.unwrap_or(1);
+    crate::disk::check_fits(
+        &a.output,
+        kind.estimate_bytes(a.view.width, a.view.height, 1),
+        "one PNG",
+    )?;
     let (up, cloth, own) = cloth_of(a.model.as_deref(), &a.cloth)?;
     let colors = a.view.colors_or(own)?;
-    let (rgba, st) = render_rgba(up, &cloth, &a.view, &colors, a.frames)?;
+    let (rgba, st) = render_rgba(up, &cloth, &a.view, &colors, frames)?;
     fibra_gl::write_png(&a.output, a.view.width, a.view.height, &rgba)?;
     if a.stats {
         eprintln!(
@@ -400,7 +436,7 @@ pub fn run(a: Args) -> Result<()> {
             st.primitives,
             st.gpu_ns as f64 / 1e6,
             st.frame_s * 1e3,
-            a.frames.max(1),
+            frames.max(1),
             st.first_frame_s * 1e3,
             st.gpu_bytes as f64 / 1e6,
             st.renderer

@@ -1,0 +1,281 @@
+//! `fibra render` of a sequence: a moving camera and/or an animated model, frame by frame, to a
+//! PNG sequence, a GIF or an MP4 (see `video`).
+//!
+//! How it works: one headless GL context, one off-screen target and one core texture serve
+//! every frame (the yarn type and seed do not change over an animation). A frame whose cloth
+//! differs from the last one uploads a new `YarnRenderer`; a camera-only sequence uploads once.
+//! Before the first frame the output's size is estimated and refused if it would not fit on
+//! the disk. Ctrl-C stops after the frame in progress: a PNG sequence keeps the frames already
+//! written, a video is removed (see `video::FrameWriter`).
+
+use crate::camera_path::{Base, CameraMotion};
+use crate::cmd::render::ViewArgs;
+use crate::disk;
+use crate::progress;
+use crate::video::{FrameWriter, OutputKind};
+use anyhow::{bail, Context, Result};
+use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
+use fibra_gl::frame::{bind_and_clear, new_target, FrameSize};
+use fibra_gl::yarn_block::max_real_fibers_per_ply;
+use fibra_gl::yarn_renderer::yarn_program;
+use fibra_gl::{CoreImages, Framing, YarnRenderer};
+use fibra_model::cloth::Cloth;
+use glow::HasContext;
+use std::path::Path;
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+/// A half-open range of frame numbers `A..B` (`A..` runs to the end).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameRange {
+    pub start: u64,
+    pub end: Option<u64>,
+}
+
+pub fn parse_frame_range(s: &str) -> Result<FrameRange, String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("expected A..B (frames A to B-1), got {s:?}"))?;
+    let num = |t: &str| {
+        t.trim()
+            .parse::<u64>()
+            .map_err(|_| format!("expected A..B with whole numbers, got {s:?}"))
+    };
+    let start = if a.trim().is_empty() { 0 } else { num(a)? };
+    let end = if b.trim().is_empty() {
+        None
+    } else {
+        Some(num(b)?)
+    };
+    if end.is_some_and(|e| e <= start) {
+        return Err(format!("the range {s:?} holds no frame (A..B is A to B-1)"));
+    }
+    Ok(FrameRange { start, end })
+}
+
+impl FrameRange {
+    /// The frames of a sequence of `n` this range takes.
+    pub fn clip(&self, n: u64) -> Result<std::ops::Range<u64>> {
+        let end = self.end.unwrap_or(n);
+        if self.start >= n || end > n {
+            bail!(
+                "--frame-range {}..{} is outside the sequence's {n} frames (0..{n})",
+                self.start,
+                end
+            );
+        }
+        Ok(self.start..end)
+    }
+}
+
+/// The cloth of each frame.
+pub trait ClothFrames {
+    /// The number of frames (`None`: a still model, any number).
+    fn frames(&self) -> Option<u64>;
+    /// The cloth of frame `i`; `None` when it is the same as the frame before's.
+    fn cloth(&mut self, i: u64) -> Result<Option<Cloth>>;
+}
+
+/// A model that does not move.
+pub struct StillCloth(pub Option<Cloth>);
+
+impl ClothFrames for StillCloth {
+    fn frames(&self) -> Option<u64> {
+        None
+    }
+    fn cloth(&mut self, _i: u64) -> Result<Option<Cloth>> {
+        Ok(self.0.take())
+    }
+}
+
+/// What a sequence is made of.
+pub struct Sequence<'a> {
+    pub up: u8,
+    /// The cloth of frame 0: the camera is framed on it and the core texture made from it.
+    pub first: &'a Cloth,
+    pub cloth: &'a mut dyn ClothFrames,
+    pub camera: CameraMotion,
+    pub view: &'a ViewArgs,
+    pub colors: &'a [[f32; 3]],
+    pub fps: f32,
+    pub range: Option<FrameRange>,
+}
+
+/// The number of frames of a sequence: the camera's and the animation's must agree.
+pub fn frame_count(camera: Option<u64>, cloth: Option<u64>) -> Result<u64> {
+    match (camera, cloth) {
+        (Some(c), Some(a)) if c != a => bail!(
+            "the camera moves over {c} frames but the animation has {a}: give them the same number"
+        ),
+        (Some(n), _) | (None, Some(n)) => Ok(n),
+        (None, None) => Ok(1),
+    }
+}
+
+/// Render the sequence to `out`.
+pub fn render(seq: Sequence, out: &Path) -> Result<()> {
+    let view = seq.view;
+    view.validate()?;
+    let kind = OutputKind::of(out)?;
+    let n = frame_count(seq.camera.frames(seq.fps), seq.cloth.frames())?;
+    if n == 0 {
+        bail!("the sequence has no frames");
+    }
+    let range = match seq.range {
+        Some(r) => r.clip(n)?,
+        None => 0..n,
+    };
+    let count = range.end - range.start;
+    if kind == OutputKind::Png && count > 1 {
+        bail!(
+            "{count} frames need a PNG pattern such as out/%04d.png, or a .gif or .mp4: {}",
+            out.display()
+        );
+    }
+    let estimate = kind.estimate_bytes(view.width, view.height, count);
+    disk::check_fits(
+        out,
+        estimate,
+        &format!("{count} frames of {}x{}", view.width, view.height),
+    )?;
+    // Ctrl-C is caught before any output exists (see progress::interrupted).
+    let stop = progress::interrupted();
+
+    let (lo, hi) = fibra_gl::frame::cloth_bounds(seq.first);
+    let base = Base {
+        framing: Framing {
+            azimuth_deg: view.azimuth,
+            elevation_deg: view.elevation,
+            distance: view.distance,
+            target: view.target,
+            fov_y_deg: view.fov,
+            zoom: view.zoom,
+            aspect: view.width as f32 / view.height as f32,
+        },
+        lo,
+        hi,
+        up_dimension: seq.up,
+    };
+    let ctx = fibra_headless::HeadlessContext::new()?;
+    let gl = ctx.gl_arc();
+    let params = &seq.first.params;
+    let real = max_real_fibers_per_ply(params.ply_count, params.fibers_per_ply);
+    let core = cached_core_texture(
+        params,
+        seq.first.seed,
+        &seq.first.table,
+        &CoreTextureOptions {
+            first_inner: real,
+            ..Default::default()
+        },
+    );
+    let core_img = || CoreImages {
+        width: core.width,
+        height: core.height,
+        normal_depth_coverage: &core.normal_depth_coverage,
+        direction_radial: &core.direction_radial,
+    };
+    let target = new_target(
+        &gl,
+        FrameSize {
+            width: view.width,
+            height: view.height,
+            msaa: view.msaa,
+        },
+    )?;
+    let settings = view.settings();
+    let mut writer = FrameWriter::create(out, view.width, view.height, seq.fps)?;
+    let bar = progress::bar(count, "frames");
+    let start = Instant::now();
+    let mut renderer: Option<YarnRenderer> = None;
+    let (mut render_s, mut encode_s, mut build_s) = (0.0, 0.0, 0.0);
+    let mut done = 0u64;
+    let mut pending: Option<Cloth> = None;
+    // Frames before the range still advance an animation that is only told what changed.
+    for i in 0..range.end {
+        let t0 = Instant::now();
+        let next = seq.cloth.cloth(i)?;
+        if i < range.start {
+            if next.is_some() {
+                pending = next;
+            }
+            continue;
+        }
+        let next = next.or_else(|| pending.take());
+        if let Some(c) = next {
+            drop(renderer.take());
+            renderer = Some(YarnRenderer::new(
+                &gl,
+                &c,
+                core_img(),
+                seq.colors,
+                yarn_program(&gl, None)?,
+            )?);
+        }
+        build_s += t0.elapsed().as_secs_f64();
+        let r = renderer.as_ref().context("no cloth for the first frame")?;
+        let t1 = Instant::now();
+        let camera = seq.camera.camera(i, n, seq.fps, &base);
+        bind_and_clear(&target);
+        r.draw(&camera, view.width, view.height, &settings)?;
+        // SAFETY: waits for the frame on the current context.
+        unsafe { gl.finish() };
+        target.resolve();
+        let rgba = target.read_rgba8()?;
+        render_s += t1.elapsed().as_secs_f64();
+        let t2 = Instant::now();
+        writer.frame(i, &rgba)?;
+        encode_s += t2.elapsed().as_secs_f64();
+        done += 1;
+        bar.inc(1);
+        if stop.load(Ordering::SeqCst) && i + 1 < range.end {
+            bar.finish_and_clear();
+            return Err(interrupted(&kind, out, range.start, done, writer));
+        }
+    }
+    let t2 = Instant::now();
+    writer.finish()?;
+    encode_s += t2.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let secs = start.elapsed().as_secs_f64();
+    let size = if kind == OutputKind::PngSequence {
+        String::new()
+    } else {
+        format!(
+            ", {} bytes",
+            std::fs::metadata(out).map(|m| m.len()).unwrap_or(0)
+        )
+    };
+    eprintln!(
+        "wrote {} (frames {}..{} of {n}, {}x{}, {} fps{size}) in {secs:.2} s: {:.3} s/frame render, {:.3} s/frame cloth upload, encode {encode_s:.2} s",
+        out.display(),
+        range.start,
+        range.end,
+        view.width,
+        view.height,
+        seq.fps,
+        render_s / done.max(1) as f64,
+        build_s / done.max(1) as f64,
+    );
+    Ok(())
+}
+
+/// The error of an interrupted sequence: a PNG sequence keeps its frames, a video is removed.
+fn interrupted(
+    kind: &OutputKind,
+    out: &Path,
+    first: u64,
+    done: u64,
+    writer: FrameWriter,
+) -> anyhow::Error {
+    drop(writer);
+    if *kind == OutputKind::PngSequence {
+        anyhow::anyhow!(
+            "interrupted: kept the {done} finished frames {first}..{} of {}",
+            first + done,
+            out.display()
+        )
+    } else {
+        anyhow::anyhow!("interrupted: nothing written to {}", out.display())
+    }
+}
