@@ -420,3 +420,88 @@ fn ctrl_c_leaves_no_half_written_video() {
         assert!(entries(d).is_empty(), "{out}: left {:?}", entries(d));
     }
 }
+
+fn foreground(rgba: &[u8]) -> f64 {
+    fibra_gl::frame::foreground_fraction(rgba, fibra_gl::frame::background_rgba8(), 8)
+}
+
+#[test]
+fn a_dolly_runs_from_the_framed_view_into_the_close_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    render(d, &["--dolly", "5", "--dolly-to", "0.2", "-o", "%d.png"]);
+    render(d, &["-o", "still.png"]);
+    render(d, &["--zoom", "0.2", "-o", "close.png"]);
+    let frames: Vec<Vec<u8>> = (0..5).map(|i| png(&d.join(format!("{i}.png")))).collect();
+    assert_eq!(
+        frames[0],
+        png(&d.join("still.png")),
+        "frame 0 is the framed still"
+    );
+    assert_eq!(
+        frames[4],
+        png(&d.join("close.png")),
+        "the last is the close-up"
+    );
+    // Halfway (eased s = 0.5) the distance is the geometric mean: zoom √0.2.
+    render(d, &["--zoom", "0.4472136", "-o", "half.png"]);
+    let half = mean_rgb_diff(&frames[2], &png(&d.join("half.png")));
+    assert!(half < 0.1, "frame 2 is the √0.2 zoom: {half}");
+    // The frames between are other views.
+    assert!(mean_rgb_diff(&frames[1], &frames[0]) > 1.0);
+    assert!(mean_rgb_diff(&frames[3], &frames[4]) > 1.0);
+    // Far out, the whole model shows (background at the edges); at the end it fills the view.
+    assert!(foreground(&frames[0]) < 0.9);
+    let edge_fg = |f: &[u8]| {
+        let row = |y: usize| f[y * 64 * 4..(y + 1) * 64 * 4].to_vec();
+        foreground(&[row(0), row(47)].concat())
+    };
+    assert!(edge_fg(&frames[0]) < 0.05, "{}", edge_fg(&frames[0]));
+    assert!(edge_fg(&frames[4]) > 0.5, "{}", edge_fg(&frames[4]));
+}
+
+/// Three keys the stills can be placed at: the front (azimuth 0), 30° up, and behind.
+const PATH: &str = "# time  eye  target  up  fov\n\
+    0.0   0 0 20        0 0 0   0 1 0  30\n\
+    0.5   0 10 17.32051 0 0 0   0 1 0  30\n\
+    1.0   0 0 -20       0 0 0   0 1 0  30\n";
+
+#[test]
+fn a_camera_path_passes_through_its_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("path.txt"), PATH).unwrap();
+    let err = render(
+        d,
+        &["--camera-path", "path.txt", "--fps", "4", "-o", "%d.png"],
+    );
+    assert!(
+        err.contains("frames 0..5 of 5"),
+        "t = 0, 0.25 .. 1 at 4 fps: {err}"
+    );
+    let still = |extra: &[&str], name: &str| {
+        let mut a = vec!["--target", "0,0,0", "--distance", "20", "-o", name];
+        a.extend_from_slice(extra);
+        render(d, &a);
+        png(&d.join(name))
+    };
+    let front = still(&[], "front.png");
+    let up = still(&["--elevation", "30"], "up.png");
+    let back = still(&["--azimuth", "180"], "back.png");
+    let f: Vec<Vec<u8>> = (0..5).map(|i| png(&d.join(format!("{i}.png")))).collect();
+    assert_eq!(f[0], front, "key 0 is the front still exactly");
+    let at_up = mean_rgb_diff(&f[2], &up);
+    let at_back = mean_rgb_diff(&f[4], &back);
+    assert!(at_up < 0.1, "key 1 (t = 0.5) is the 30° still: {at_up}");
+    assert!(at_back < 0.1, "key 2 (t = 1) is the back still: {at_back}");
+    // Between the keys the camera is elsewhere.
+    for (i, other) in [(1, &front), (1, &up), (3, &up), (3, &back)] {
+        let diff = mean_rgb_diff(&f[i], other);
+        assert!(diff > 1.0, "frame {i} sits between keys: {diff}");
+    }
+    // Bad files are one line naming the file and the line.
+    std::fs::write(d.join("bad.txt"), "0 0 0 20 0 0 0\n0 0 0 19 0 0\n").unwrap();
+    let out = run_in(d, &["render", "--camera-path", "bad.txt", "-o", "x.gif"]);
+    assert_one_line_error(&out, "bad path", &["line 2", "bad.txt"]);
+    assert!(!d.join("x.gif").exists());
+}
