@@ -4,6 +4,7 @@
 //! `info`, `presets`, `sample` (built-in knit and weave models), `render` (the GPU renderer: a still, or a sequence to PNGs, GIF or MP4). Errors print one line and exit
 //! with status 1; progress and timings go to stderr.
 
+mod animate;
 mod camera_path;
 mod cmd;
 mod disk;

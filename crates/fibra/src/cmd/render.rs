@@ -1,5 +1,6 @@
 //! `fibra render [MODEL] -o out.png`: the real-time renderer, headless, to a PNG.
 
+use crate::animate::{self, AnimArgs};
 use crate::camera_path::{CameraArgs, CameraMotion};
 use crate::cmd::sample::sample_file;
 use crate::cmd::sequence::{self, parse_frame_range, StillCloth};
@@ -21,7 +22,9 @@ use std::time::Instant;
 #[derive(clap::Args)]
 pub struct Args {
     /// The yarn-level model (.bcc or text curves), or a garment mesh to knit (.obj, .gltf,
-    /// .glb, builtin:plane|cylinder|sphere|torus); default: the built-in knit sample.
+    /// .glb, builtin:plane|cylinder|sphere|torus); default: the built-in knit sample. A
+    /// sequence of frames: a folder, a quoted glob ('anim/frame_*.bcc') or a printf pattern
+    /// (anim/frame_%04d.bcc); OBJ frames drive a knit of the first.
     pub model: Option<PathBuf>,
     /// The PNG to write; for a sequence a PNG pattern (`out/%04d.png`), a `.gif` or an `.mp4`.
     #[arg(short, long)]
@@ -39,6 +42,8 @@ pub struct Args {
     pub frames: Option<u32>,
     #[command(flatten)]
     pub camera: CameraArgs,
+    #[command(flatten)]
+    pub anim: AnimArgs,
     /// Frames per second of a GIF or MP4 (and the time step of --camera-path).
     #[arg(long, default_value_t = 24.0)]
     pub fps: f32,
@@ -396,6 +401,27 @@ pub fn run(a: Args) -> Result<()> {
     a.view.validate()?;
     let kind = OutputKind::of(&a.output)?;
     let motion = a.camera.motion()?;
+    let range = a
+        .frame_range
+        .as_deref()
+        .map(parse_frame_range)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--frame-range: {e}"))?;
+    let anim_frames = a.frames.map(u64::from).or(motion.frames(a.fps));
+    if let Some(mut m) = animate::motion(a.model.as_deref(), &a.cloth, &a.anim, anim_frames)? {
+        let colors = a.view.colors_or(m.colors.take())?;
+        let seq = sequence::Sequence {
+            up: m.up,
+            first: &m.first,
+            cloth: m.frames.as_mut(),
+            camera: motion,
+            view: &a.view,
+            colors: &colors,
+            fps: a.fps,
+            range,
+        };
+        return sequence::render(seq, &a.output);
+    }
     if motion != CameraMotion::Fixed || kind != OutputKind::Png || a.frame_range.is_some() {
         let (up, cloth, own) = cloth_of(a.model.as_deref(), &a.cloth)?;
         let colors = a.view.colors_or(own)?;
@@ -408,12 +434,7 @@ pub fn run(a: Args) -> Result<()> {
             view: &a.view,
             colors: &colors,
             fps: a.fps,
-            range: a
-                .frame_range
-                .as_deref()
-                .map(parse_frame_range)
-                .transpose()
-                .map_err(|e| anyhow::anyhow!("--frame-range: {e}"))?,
+            range,
         };
         return sequence::render(seq, &a.output);
     }

@@ -1,0 +1,320 @@
+//! Animated input through `fibra render`: built-in deformations, sequences of BCC frames (a
+//! folder, a glob, a printf pattern), OBJ sequences driving a knit, and frames whose counts
+//! differ from the first.
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)]
+
+mod common;
+
+use common::{assert_one_line_error, entries, ok_in, run_in};
+use fibra_io::bcc::{read_bcc, write_bcc};
+use std::path::Path;
+
+const VIEW: [&str; 6] = ["--width", "64", "--height", "48", "--msaa", "1"];
+
+fn render(dir: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["render"];
+    args.extend_from_slice(&VIEW);
+    args.extend_from_slice(extra);
+    ok_in(dir, &args).1
+}
+
+fn png(path: &Path) -> Vec<u8> {
+    let (w, h, rgba) = fibra_gl::read_png(path).unwrap();
+    assert_eq!((w, h), (64, 48), "{}", path.display());
+    rgba
+}
+
+fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
+    fibra_gl::mean_abs_diff(a, b)
+}
+
+/// Byte-identical images (without printing them when they are not).
+fn same(a: &[u8], b: &[u8], what: &str) {
+    assert!(
+        a == b,
+        "{what}: images differ, mean |Δ| {}",
+        mean_diff(a, b)
+    );
+}
+
+#[test]
+fn built_in_deformations_start_at_rest_move_and_repeat() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    render(
+        d,
+        &["--azimuth", "40", "--elevation", "20", "-o", "still.png"],
+    );
+    let still = png(&d.join("still.png"));
+    for kind in ["wave", "stretch", "twist", "bend"] {
+        let pat = format!("{kind}_%d.png");
+        let view = ["--azimuth", "40", "--elevation", "20"];
+        let mut a = vec!["--animate", kind, "--frames", "4", "-o", &pat];
+        a.extend_from_slice(&view);
+        let err = render(d, &a);
+        assert!(err.contains("frames 0..4 of 4"), "{err}");
+        let f: Vec<Vec<u8>> = (0..4)
+            .map(|i| png(&d.join(format!("{kind}_{i}.png"))))
+            .collect();
+        if kind != "wave" {
+            // sin 0 = 0: the rest pose, the still exactly.
+            same(&f[0], &still, &format!("{kind}: frame 0 is the still"));
+        }
+        let moved = mean_diff(&f[1], &f[0]);
+        assert!(moved > 0.5, "{kind}: frame 1 moves: {moved}");
+        // Deterministic: the same options give the same frames.
+        let again = format!("{kind}_again_%d.png");
+        let mut a = vec!["--animate", kind, "--frames", "4", "-o", &again];
+        a.extend_from_slice(&view);
+        render(d, &a);
+        for (i, fi) in f.iter().enumerate() {
+            same(fi, &png(&d.join(format!("{kind}_again_{i}.png"))), kind);
+        }
+    }
+    // --period: a cycle of 4 frames brings frame 4 back to frame 0 (sin 2π is -2e-7 in f32,
+    // not 0: within rounding).
+    render(
+        d,
+        &[
+            "--animate",
+            "bend",
+            "--frames",
+            "5",
+            "--period",
+            "4",
+            "--amplitude",
+            "0.8",
+            "-o",
+            "p_%d.png",
+        ],
+    );
+    let back = mean_diff(&png(&d.join("p_4.png")), &png(&d.join("p_0.png")));
+    assert!(back < 0.05, "frame 4 is frame 0 again: {back}");
+    assert!(mean_diff(&png(&d.join("p_1.png")), &png(&d.join("p_0.png"))) > 0.5);
+}
+
+/// The knit sample, translated by `k · dx` along x, as `name`.
+fn shifted(dir: &Path, base: &Path, name: &str, k: usize, drop_curve: bool, drop_point: bool) {
+    let mut m = read_bcc(base).unwrap();
+    for c in &mut m.curves {
+        for p in &mut c.points {
+            p[0] += 0.4 * k as f32;
+            p[2] += 0.1 * (p[0] * k as f32).sin();
+        }
+    }
+    if drop_curve {
+        m.curves.pop();
+    }
+    if drop_point {
+        // Same totals, another split: a point moves from curve 1 to curve 0.
+        let p = m.curves[1].points.pop().unwrap();
+        m.curves[0].points.push(p);
+    }
+    write_bcc(&dir.join(name), &m).unwrap();
+}
+
+/// A fixed camera and yarn radius, so each frame of a sequence is the still of its file.
+const FIXED: [&str; 6] = [
+    "--target",
+    "0,0,0",
+    "--distance",
+    "24",
+    "--yarn-radius",
+    "0.16",
+];
+
+#[test]
+fn bcc_sequences_render_each_frame_as_its_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok_in(
+        d,
+        &[
+            "sample",
+            "knit",
+            "--columns",
+            "4",
+            "--rows",
+            "3",
+            "-o",
+            "base.bcc",
+        ],
+    );
+    std::fs::create_dir(d.join("anim")).unwrap();
+    for k in 0..3 {
+        shifted(
+            d,
+            &d.join("base.bcc"),
+            &format!("anim/frame_{k:04}.bcc"),
+            k,
+            false,
+            false,
+        );
+    }
+    let mut frames_of = Vec::new();
+    for (spec, out) in [
+        ("anim", "dir_%d.png"),
+        ("anim/frame_*.bcc", "glob_%d.png"),
+        ("anim/frame_%04d.bcc", "printf_%d.png"),
+    ] {
+        let mut a = vec![spec, "-o", out];
+        a.extend_from_slice(&FIXED);
+        let err = render(d, &a);
+        assert!(err.contains("frames 0..3 of 3"), "{spec}: {err}");
+        let f: Vec<Vec<u8>> = (0..3)
+            .map(|i| png(&d.join(out.replace("%d", &i.to_string()))))
+            .collect();
+        frames_of.push(f);
+    }
+    for k in 0..3 {
+        same(&frames_of[0][k], &frames_of[1][k], "folder and glob alike");
+        same(
+            &frames_of[0][k],
+            &frames_of[2][k],
+            "folder and printf pattern alike",
+        );
+    }
+    for k in 0..3 {
+        let name = format!("still_{k}.png");
+        let file = format!("anim/frame_{k:04}.bcc");
+        let mut a = vec![file.as_str(), "-o", &name];
+        a.extend_from_slice(&FIXED);
+        render(d, &a);
+        same(
+            &frames_of[0][k],
+            &png(&d.join(&name)),
+            &format!("frame {k} is its file's still"),
+        );
+    }
+    assert!(
+        mean_diff(&frames_of[0][0], &frames_of[0][1]) > 1.0,
+        "frame 1 moved"
+    );
+    // A GIF from a sequence, too.
+    let mut a = vec!["anim/frame_*.bcc", "-o", "seq.gif"];
+    a.extend_from_slice(&FIXED);
+    render(d, &a);
+    assert!(d.join("seq.gif").is_file());
+}
+
+#[test]
+fn frames_whose_counts_differ_are_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok_in(
+        d,
+        &[
+            "sample",
+            "knit",
+            "--columns",
+            "4",
+            "--rows",
+            "3",
+            "-o",
+            "base.bcc",
+        ],
+    );
+    std::fs::create_dir(d.join("a")).unwrap();
+    std::fs::create_dir(d.join("b")).unwrap();
+    let base = d.join("base.bcc");
+    let curves = read_bcc(&base).unwrap().curves.len();
+    let points: usize = read_bcc(&base)
+        .unwrap()
+        .curves
+        .iter()
+        .map(|c| c.points.len())
+        .sum();
+    for k in 0..3 {
+        shifted(d, &base, &format!("a/f{k}.bcc"), k, k == 2, false);
+        shifted(d, &base, &format!("b/f{k}.bcc"), k, false, k == 1);
+    }
+    let mut args = vec!["render", "a", "-o", "x_%d.png"];
+    args.extend_from_slice(&VIEW);
+    let out = run_in(d, &args);
+    let fewer = curves - 1;
+    let line = assert_one_line_error(
+        &out,
+        "a curve less",
+        &[
+            "frame 2",
+            "f2.bcc",
+            &format!("{fewer} curves"),
+            &format!("{curves} curves"),
+        ],
+    );
+    assert!(line.contains(&points.to_string()), "{line}");
+    let mut args = vec!["render", "b", "-o", "y.gif"];
+    args.extend_from_slice(&VIEW);
+    let out = run_in(d, &args);
+    assert_one_line_error(
+        &out,
+        "a point less",
+        &["frame 1", "f1.bcc", "curve 0 has", "frame 0's has"],
+    );
+    // A GIF is never half-written; PNG frames before the bad one are kept.
+    let left: Vec<String> = entries(d)
+        .into_iter()
+        .filter(|n| n.ends_with(".png") || n.ends_with(".gif") || n.contains(".tmp"))
+        .collect();
+    assert_eq!(left, ["x_0.png", "x_1.png"]);
+    // Empty patterns are one line too.
+    let out = run_in(d, &["render", "nothing_*.bcc", "-o", "z.gif"]);
+    assert_one_line_error(&out, "no frames", &["no frames", "nothing_*.bcc"]);
+}
+
+/// A 6 × 4 cm quad with UVs in metres, moved by `dx` and with its corner lifted by `dz`;
+/// `extra` adds a vertex (a frame of another topology).
+fn quad_obj(dir: &Path, name: &str, dx: f32, dz: f32, extra: bool) {
+    let mut text = format!(
+        "v {} 0 0\nv {} 0 0\nv {} 0.04 {dz}\nv {} 0.04 0\nvt 0 0\nvt 0.06 0\nvt 0.06 0.04\nvt 0 0.04\nf 1/1 2/2 3/3 4/4\n",
+        dx,
+        0.06 + dx,
+        0.06 + dx,
+        dx
+    );
+    if extra {
+        text.push_str("v 0.03 -0.02 0\nvt 0.03 -0.02\nf 1/1 5/5 2/2\n");
+    }
+    std::fs::write(dir.join(name), text).unwrap();
+}
+
+const MESH_VIEW: [&str; 4] = ["--target", "0.04,0.02,0", "--distance", "0.25"];
+
+#[test]
+fn an_obj_sequence_moves_a_knit_of_its_first_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("m")).unwrap();
+    quad_obj(d, "m/q_0.obj", 0.0, 0.0, false);
+    quad_obj(d, "m/q_1.obj", 0.01, 0.0, false);
+    quad_obj(d, "m/q_2.obj", 0.0, 0.03, false);
+    let mut a = vec!["m/q_%d.obj", "-o", "k_%d.png"];
+    a.extend_from_slice(&MESH_VIEW);
+    let err = render(d, &a);
+    assert!(err.contains("frames 0..3 of 3"), "{err}");
+    let f: Vec<Vec<u8>> = (0..3).map(|i| png(&d.join(format!("k_{i}.png")))).collect();
+    // Frame 0 is the knit of q_0 exactly; frame 1 (moved 1 cm) the knit of q_1 within float
+    // rounding of the re-evaluated embedding.
+    for (k, tol) in [(0usize, 0.0), (1, 0.3)] {
+        let name = format!("still_{k}.png");
+        let file = format!("m/q_{k}.obj");
+        let mut a = vec![file.as_str(), "-o", &name];
+        a.extend_from_slice(&MESH_VIEW);
+        render(d, &a);
+        let diff = mean_diff(&f[k], &png(&d.join(&name)));
+        assert!(diff <= tol, "frame {k} vs the knit of its mesh: {diff}");
+    }
+    assert!(mean_diff(&f[1], &f[0]) > 1.0, "frame 1 moved");
+    assert!(mean_diff(&f[2], &f[0]) > 0.5, "frame 2 lifted its corner");
+    // A frame of another topology is one line naming it and the counts.
+    quad_obj(d, "m/q_3.obj", 0.0, 0.0, true);
+    let mut args = vec!["render", "m/q_*.obj", "-o", "bad.gif"];
+    args.extend_from_slice(&VIEW);
+    let out = run_in(d, &args);
+    assert_one_line_error(
+        &out,
+        "topology",
+        &["frame 3", "q_3.obj", "5 vertices", "4 vertices"],
+    );
+    assert!(!d.join("bad.gif").exists());
+}
