@@ -318,3 +318,104 @@ fn an_obj_sequence_moves_a_knit_of_its_first_frame() {
     );
     assert!(!d.join("bad.gif").exists());
 }
+
+/// An OBJ without its comment lines (the header names the command and frame).
+fn obj_body(path: &Path) -> String {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn generate_writes_a_file_per_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok_in(
+        d,
+        &[
+            "sample",
+            "knit",
+            "--columns",
+            "4",
+            "--rows",
+            "3",
+            "-o",
+            "base.bcc",
+        ],
+    );
+    std::fs::create_dir(d.join("anim")).unwrap();
+    std::fs::create_dir(d.join("out")).unwrap();
+    for k in 0..3 {
+        shifted(
+            d,
+            &d.join("base.bcc"),
+            &format!("anim/f_{k}.bcc"),
+            k,
+            false,
+            false,
+        );
+    }
+    let detail = ["--fibers-per-ply", "2", "--yarn-radius", "0.16"];
+    let mut a = vec!["generate", "anim/f_*.bcc", "-o", "out/g_%02d.obj"];
+    a.extend_from_slice(&detail);
+    ok_in(d, &a);
+    assert_eq!(
+        entries(&d.join("out")),
+        ["g_00.obj", "g_01.obj", "g_02.obj"]
+    );
+    for k in 0..3 {
+        let file = format!("anim/f_{k}.bcc");
+        let mut a = vec!["generate", file.as_str(), "-o", "one.obj"];
+        a.extend_from_slice(&detail);
+        ok_in(d, &a);
+        assert!(
+            obj_body(&d.join(format!("out/g_{k:02}.obj"))) == obj_body(&d.join("one.obj")),
+            "frame {k} is the export of its file"
+        );
+    }
+    assert!(obj_body(&d.join("out/g_00.obj")) != obj_body(&d.join("out/g_01.obj")));
+    // A built-in deformation, and a range of it.
+    let mut a = vec![
+        "generate",
+        "base.bcc",
+        "--animate",
+        "twist",
+        "--frames",
+        "4",
+    ];
+    a.extend_from_slice(&[
+        "--frame-range",
+        "2..",
+        "-o",
+        "t_%d.obj",
+        "--fibers-per-ply",
+        "2",
+    ]);
+    ok_in(d, &a);
+    assert!(d.join("t_2.obj").is_file() && d.join("t_3.obj").is_file());
+    assert!(!d.join("t_0.obj").exists() && !d.join("t_1.obj").exists());
+    // An animation to one file, and an output that would not fit, are one line.
+    let out = run_in(
+        d,
+        &["generate", "base.bcc", "--animate", "wave", "-o", "one.ply"],
+    );
+    assert_one_line_error(&out, "one file", &["48 frames", "%04d", "one.ply"]);
+    let real = std::fs::metadata(d.join("out/g_00.obj")).unwrap().len();
+    let mut a = vec!["generate", "anim", "-o", "big_%d.obj"];
+    a.extend_from_slice(&detail);
+    let out = common::fibra()
+        .current_dir(d)
+        .env("FIBRA_FREE_BYTES", (real * 2).to_string())
+        .args(&a)
+        .output()
+        .unwrap();
+    assert_one_line_error(
+        &out,
+        "three frames in room for two",
+        &["3 frames", "would need about"],
+    );
+    assert!(!d.join("big_0.obj").exists());
+}

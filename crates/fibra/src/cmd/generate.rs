@@ -1,7 +1,10 @@
 //! `fibra generate MODEL -o OUT`: every fiber of every yarn, streamed to a file.
 
+use crate::animate::{self, AnimArgs, Motion};
+use crate::cmd::sequence::parse_frame_range;
 use crate::load::{self, ClothArgs};
 use crate::progress;
+use crate::video::{frame_pattern, pattern_path};
 use anyhow::{bail, Context, Result};
 use fibra_gen::{generate, GenOptions, GenStats};
 use fibra_io::export::{open_sink, CountingSink, ExportOptions, FiberSink};
@@ -12,11 +15,21 @@ use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The yarn-level model (.bcc, or a text curve file).
+    /// The yarn-level model (.bcc, or a text curve file); or a sequence of frames: a folder, a
+    /// quoted glob ('anim/frame_*.bcc') or a printf pattern (anim/frame_%04d.bcc).
     pub model: PathBuf,
     /// Output: .obj, .ply, .bcc, .usda, or .txt (Mitsuba 3 curves, with a scene .xml beside it).
+    /// An animation writes one file per frame: give a pattern such as out/frame_%04d.obj.
     #[arg(short, long, required_unless_present = "count")]
     pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub anim: AnimArgs,
+    /// The number of frames of --animate (default 48).
+    #[arg(long)]
+    pub frames: Option<u64>,
+    /// Write only frames A to B-1 of an animation (`A..B`, `A..`).
+    #[arg(long, value_name = "A..B")]
+    pub frame_range: Option<String>,
     /// Write nothing: count the vertices and report the rate (for benchmarks).
     #[arg(long, conflicts_with = "output")]
     pub count: bool,
@@ -57,6 +70,12 @@ impl DetailArgs {
 
 pub fn run(a: Args) -> Result<()> {
     let opts = a.detail.options()?;
+    if let Some(m) = animate::motion(Some(&a.model), &a.cloth, &a.anim, a.frames)? {
+        return run_sequence(&a, &opts, m);
+    }
+    if a.frame_range.is_some() {
+        bail!("--frame-range needs an animated input (--animate, or a sequence of frames)");
+    }
     let load::Loaded { model, cloth, .. } = load::cloth(&a.model, &a.cloth)?;
     let info = format!(
         "fibra generate {} yarn {} seed {}",
@@ -84,6 +103,67 @@ pub fn run(a: Args) -> Result<()> {
         None => Box::new(CountingSink::default()),
     };
     write_fibers(&cloth, &opts, sink, a.output.as_deref())
+}
+
+/// An animation: one file per frame, named by the output's printf pattern.
+fn run_sequence(a: &Args, opts: &GenOptions, mut m: Motion) -> Result<()> {
+    let n = m.frames.frames().unwrap_or(1);
+    let range = match a.frame_range.as_deref() {
+        Some(r) => parse_frame_range(r)
+            .map_err(|e| anyhow::anyhow!("--frame-range: {e}"))?
+            .clip(n)?,
+        None => 0..n,
+    };
+    let Some(out) = &a.output else {
+        // --count: count frame 0 (every frame has its vertex count, give or take the samples).
+        let sink = Box::new(CountingSink::default());
+        return write_fibers(&m.first, opts, sink, None);
+    };
+    let pat = frame_pattern(out).with_context(|| {
+        format!(
+            "an animation of {n} frames writes a file per frame: give a pattern such as frame_%04d.{}, not {}",
+            out.extension().map_or("obj".into(), |e| e.to_string_lossy()),
+            out.display()
+        )
+    })?;
+    let vertices = estimate_vertices(&m.first, opts);
+    let count = range.end - range.start;
+    let first_out = pattern_path(&pat, range.start);
+    crate::disk::check_fits(
+        &first_out,
+        estimate_bytes(&first_out, vertices).saturating_mul(count),
+        &format!("{count} frames of about {vertices} fiber vertices"),
+    )?;
+    progress::interrupted();
+    for i in 0..range.end {
+        let next = m.frames.cloth(i)?;
+        if let Some(c) = next {
+            m.first = c;
+        }
+        if i < range.start {
+            continue;
+        }
+        let path = pattern_path(&pat, i);
+        let export = ExportOptions {
+            up_dimension: m.up,
+            info: format!(
+                "fibra generate {} frame {i} yarn {} seed {}",
+                a.model.display(),
+                m.first.params.name,
+                a.cloth.yarn.seed
+            ),
+            ..Default::default()
+        };
+        let sink = open_sink(&path, &export).map_err(load::io)?;
+        write_fibers(&m.first, opts, sink, Some(&path)).with_context(|| {
+            format!(
+                "frame {i} of {}: frames {}..{i} are complete",
+                out.display(),
+                range.start
+            )
+        })?;
+    }
+    Ok(())
 }
 
 /// The vertices `generate` will write, without sweeping a fiber: per curve, the samples
