@@ -7,8 +7,8 @@
 //! `GL_PRIMITIVES_GENERATED`, which counts what the last geometry stage emits: two ribbon
 //! triangles per fiber segment drawn, none for culled, hidden or broken-off segments), resolves
 //! and reads RGBA8, top row first.
-//! [`foreground_fraction`] and [`srgb8_from_linear`] help tests judge the image against the
-//! background.
+//! [`foreground_fraction`], [`mean_luminance`] and [`srgb8_from_linear`] help tests judge the
+//! image against the background and against a reference.
 
 use crate::{Camera, ColorFormat, GlError, OffscreenTarget, Queries, QueryResults};
 use crate::{RenderSettings, YarnRenderer};
@@ -106,6 +106,37 @@ pub fn foreground_fraction(rgba: &[u8], background: [u8; 4], threshold: u8) -> f
     fg as f64 / pixels as f64
 }
 
+/// The linear value of an 8-bit sRGB code (IEC 61966-2-1, the inverse of
+/// [`srgb8_from_linear`]).
+pub fn linear_from_srgb8(c: u8) -> f64 {
+    let s = f64::from(c) / 255.0;
+    if s <= 0.040_45 {
+        s / 12.92
+    } else {
+        ((s + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Mean relative luminance of `rgba` (sRGB bytes, alpha ignored), background included: the
+/// linear radiance the picture sends on average, Y = 0.2126 R + 0.7152 G + 0.0722 B
+/// (Rec. 709 / sRGB primaries, linear values). An image that is darker, thinner or has less
+/// fuzz than another has a lower mean.
+pub fn mean_luminance(rgba: &[u8]) -> f64 {
+    let pixels = rgba.len() / 4;
+    if pixels == 0 {
+        return 0.0;
+    }
+    let sum: f64 = rgba
+        .chunks_exact(4)
+        .map(|p| {
+            0.2126 * linear_from_srgb8(p[0])
+                + 0.7152 * linear_from_srgb8(p[1])
+                + 0.0722 * linear_from_srgb8(p[2])
+        })
+        .sum();
+    sum / pixels as f64
+}
+
 /// The box around every control point of `cloth`, grown by one yarn radius.
 pub fn cloth_bounds(cloth: &Cloth) -> (Vec3, Vec3) {
     let pad = Vec3::splat(cloth.yarn_radius);
@@ -131,6 +162,23 @@ mod tests {
         assert_eq!(srgb8_from_linear(0.003_130_8), 10);
         assert_eq!(srgb8_from_linear(-1.0), 0);
         assert_eq!(srgb8_from_linear(2.0), 255);
+    }
+
+    #[test]
+    fn luminance_is_the_mean_of_linear_rec709_luminance() {
+        assert_eq!(linear_from_srgb8(0), 0.0);
+        assert!((linear_from_srgb8(255) - 1.0).abs() < 1e-12);
+        assert!((linear_from_srgb8(188) - 0.5).abs() < 3e-3);
+        for c in [0u8, 7, 10, 11, 100, 200, 255] {
+            let back = srgb8_from_linear(linear_from_srgb8(c) as f32);
+            assert_eq!(back, c, "round trip of {c}");
+        }
+        let white = [255u8, 255, 255, 255];
+        let black = [0u8, 0, 0, 255];
+        let green = [0u8, 255, 0, 255];
+        assert!((mean_luminance(&[white, black].concat()) - 0.5).abs() < 1e-9);
+        assert!((mean_luminance(&green) - 0.7152).abs() < 1e-9);
+        assert_eq!(mean_luminance(&[]), 0.0);
     }
 
     #[test]
