@@ -2,7 +2,7 @@
     vec3 position;
     vec3 tangent;
     vec3 side;
-    vec2 uv;      // u along the ply (per fiber pitch), v across the ribbon in [−1, 1]
+    centroid vec2 uv; // u along the ply (per fiber pitch), v across the ribbon in [−1, 1]
     flat float kind;
     float radial;
     flat float curve;
