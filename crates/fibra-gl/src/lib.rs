@@ -19,6 +19,7 @@
 
 pub mod camera;
 pub mod chunks;
+pub mod coverage;
 mod error;
 pub mod feedback;
 pub mod fiber_lines;

@@ -9,6 +9,7 @@
 //! the yarn model per vertex, ribbons per segment, shading per fragment.
 
 use crate::camera::Camera;
+use crate::coverage::PlyCoverage;
 use crate::shadow::{LightView, ShadowMap};
 use crate::yarn_block::{max_real_fibers_per_ply, YarnBlock, MAX_ISOLINES};
 use crate::yarn_data::YarnData;
@@ -186,6 +187,8 @@ pub struct YarnRenderer {
     shadow: std::cell::RefCell<Option<ShadowMap>>,
     /// A 1×1 depth texture bound as the shadow map when shadows are off.
     no_shadow: ShadowMap,
+    /// Covered fraction across a ply (the LOD cores' alpha-to-coverage).
+    coverage: PlyCoverage,
 }
 
 /// Create and fill a 2D texture.
@@ -379,6 +382,7 @@ impl YarnRenderer {
                 no_shadow: ShadowMap::new(gl, 1)?,
                 gpu_bytes,
                 curve_count: curves,
+                coverage: PlyCoverage::new(cloth),
             };
             crate::check_gl_error(gl, "uploading the cloth")?;
             Ok(r)
@@ -563,6 +567,10 @@ impl YarnRenderer {
         self.set("forced_segments", s.forced_segments as i32)?;
         self.set("fibers_limit", s.fibers_limit as i32)?;
         self.set("z_step", self.z_step())?;
+        let cov = &self.coverage;
+        for (i, c) in cov.ply.iter().enumerate() {
+            self.set(&format!("ply_coverage[{i}]"), *c)?;
+        }
         set_shading_uniforms(&self.program, s)?;
         for (unit, name) in [
             "fiber_table",
@@ -600,6 +608,9 @@ impl YarnRenderer {
             gl.bind_vertex_array(Some(self.vao));
             gl.patch_parameter_i32(glow::PATCH_VERTICES, 4);
             gl.enable(glow::DEPTH_TEST);
+            // LOD ribbons cover a fraction of their pixels (yarn.frag.glsl's alpha); every
+            // other fragment has alpha 1, which covers all of its samples as before.
+            gl.enable(glow::SAMPLE_ALPHA_TO_COVERAGE);
             for (first, count) in draw_chunks(0, self.patch_count, self.vertices_per_patch_max(s)) {
                 let mut at = first;
                 while at < first + count {
@@ -613,6 +624,7 @@ impl YarnRenderer {
                     at += n;
                 }
             }
+            gl.disable(glow::SAMPLE_ALPHA_TO_COVERAGE);
             gl.bind_vertex_array(None);
             gl.active_texture(glow::TEXTURE0);
         }

@@ -37,7 +37,7 @@ vec3 kind_color(float kind) {
 
 void main() {
     if (depth_only && gs.kind > 0.5) {
-        frag_color = vec4(0.0);
+        frag_color = vec4(0.0, 0.0, 0.0, 1.0);
         return;
     }
     vec3 V = normalize(camera_position - gs.position);
@@ -49,14 +49,20 @@ void main() {
     vec3 T_shade = T;
     float radial;
     vec3 q = gs.offset; // position in the ply cross-section, ply half-widths
+    float alpha = 1.0;  // covered fraction of the pixel (alpha-to-coverage)
     if (gs.kind < 0.5) {
         vec2 st = vec2(gs.uv.x, 0.5 + 0.5 * v);
         vec4 nd = texture(core_normal_depth, st);
-        if (nd.a < 0.5) {
+        // Full detail: the texture's fibrous silhouette (alpha test). As fibers drop out the
+        // core stands for the whole ply, and covers what the ply's fibers cover across it.
+        float k = gs.lambda * gs.lambda;
+        float x_ply = abs(gs.uv.y) / core_v_span(gs.lambda) * core_half_width_at(gs.lambda) / yarn.ply_half_width;
+        alpha = mix(coverage_at(x_ply), step(0.5, nd.a), k);
+        if (depth_only ? nd.a < 0.5 : alpha < 0.0625) {
             discard;
         }
         if (depth_only) {
-            frag_color = vec4(0.0);
+            frag_color = vec4(0.0, 0.0, 0.0, 1.0);
             return;
         }
         vec4 dr = texture(core_direction_radial, st);
@@ -64,7 +70,9 @@ void main() {
         N = normalize(S * n2.x + T * n2.y + W * sqrt(max(1.0 - dot(n2, n2), 0.0)));
         vec2 d2 = dr.rg * 2.0 - 1.0;
         T_shade = normalize(S * d2.x + T * d2.y);
-        radial = dr.b;
+        // The texture's radial is over E; on a ribbon widened past the inner fibers (LOD) its
+        // texels stand for fibers out to the ply's surface (yarn_common.glsl, core_v_span).
+        radial = min(dr.b / core_v_span(gs.lambda), 1.0);
         q = normalize(N - dot(N, T) * T) * radial;
     } else {
         // A real fiber is a thin cylinder: its normal turns across the ribbon.
@@ -104,5 +112,5 @@ void main() {
         direct = light_color * (base * diffuse * mix(1.0, ao, 0.5) + vec3(specular));
     }
     vec3 color = base * ambient_color * ao + direct * visibility;
-    frag_color = vec4(color, 1.0);
+    frag_color = vec4(color, depth_only ? 1.0 : alpha);
 }

@@ -41,12 +41,14 @@ void main() {
     }
     float lambda = te[0].lambda;
     float half_yarn;
+    float v_span = 1.0;
     if (kind > 3.5) {
         // Yarn-level LOD: the whole yarn as one ribbon.
         half_yarn = yarn.yarn_half_width;
     } else if (kind < 0.5) {
         // Core: from the inner fibers' extent at full detail to the whole ply at λ = 0 (seed §16).
-        half_yarn = mix(yarn.ply_half_width, yarn.core_half_width, lambda * lambda);
+        half_yarn = core_half_width_at(lambda);
+        v_span = core_v_span(lambda);
     } else {
         half_yarn = yarn.fiber_radius / yarn.yarn_scale;
     }
@@ -59,12 +61,16 @@ void main() {
         float dist = length(camera_position - p);
         float min_half = 0.5 * min_width_px * dist / pixels_per_unit_at_1;
         float half_w = max(half_yarn * yarn.yarn_scale, (kind < 0.5 || kind > 3.5) ? 0.0 : min_half);
+        if (kind > 0.5 && kind < 3.5) {
+            // The fiber fading in or out with λ: a narrower ribbon covers less of its pixels.
+            half_w *= fiber_fade(lambda, te[0].fiber);
+        }
         for (int s = -1; s <= 1; s += 2) {
             vec3 q = p + float(s) * half_w * side;
             gs.position = q;
             gs.tangent = te[i].tangent;
             gs.side = side;
-            gs.uv = vec2(te[i].z / yarn.fiber_pitch, float(s));
+            gs.uv = vec2(te[i].z / yarn.fiber_pitch, float(s) * v_span);
             gs.kind = kind;
             gs.radial = te[i].radial;
             gs.curve = te[i].curve;

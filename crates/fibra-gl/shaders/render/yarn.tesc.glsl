@@ -18,7 +18,6 @@ uniform float lod_width_px;      // ω_LoD
 uniform float yarn_lod_px;       // a yarn narrower than this is one ribbon (0: never)
 uniform float segment_px;        // target screen length of one fiber segment
 uniform int forced_segments;     // > 0: fixed segments per isoline (tests)
-uniform int fibers_limit;        // real fibers per ply at most (≤ yarn.real_fibers_per_ply)
 uniform float z_step;            // finest sample spacing along the yarn, yarn units
 
 // λ of seed §15 from the fiber's and the ply's screen widths.
@@ -56,8 +55,8 @@ void main() {
     float w_ply = 2.0 * yarn.ply_half_width * yarn.yarn_scale * px_per_unit;
     float w_fiber = 2.0 * yarn.fiber_radius * px_per_unit;
     float lambda = lod_enabled ? lod_lambda(w_fiber, w_ply, lod_width_px) : 1.0;
-    int n_max = min(int(yarn.real_fibers_per_ply), fibers_limit);
-    int n = int(floor(float(n_max) * lambda * lambda + 0.5));
+    // The last fiber drawn fades in (yarn.geom.glsl, fiber_fade).
+    int n = int(floor(lod_fiber_count(lambda) + 0.5));
     float w_yarn = 2.0 * yarn.yarn_half_width * yarn.yarn_scale * px_per_unit;
     bool yarn_level = lod_enabled && w_yarn < yarn_lod_px;
     int isolines = yarn_level ? 1 : int(yarn.ply_count) * (1 + n);

@@ -2,7 +2,54 @@
 #include "generated/yarn_block.glsl"
 #include "render/view.glsl"
 
+uniform int fibers_limit; // real fibers per ply at most (≤ yarn.real_fibers_per_ply)
+
+// Real fibers per ply at level of detail λ, as a real number: n_max·λ² (seed §15). The
+// tessellation draws round(n) of them, outermost first, as before; the last one drawn fades
+// in (fiber_fade), so fibers come and go over a range of λ instead of popping.
+float lod_fiber_count(float lambda) {
+    float n_max = float(min(int(yarn.real_fibers_per_ply), fibers_limit));
+    return n_max * lambda * lambda;
+}
+
+// Width factor of real fiber `fiber` (0 = outermost) in a patch at λ: fiber j is drawn from
+// n = j + 0.5 on (round(n) > j) and widens from 0 there to its full width at n = j + 1.
+float fiber_fade(float lambda, float fiber) {
+    return lambda >= 1.0 ? 1.0 : clamp(2.0 * (lod_fiber_count(lambda) - fiber - 0.5), 0.0, 1.0);
+}
+
 // How far fibers reach from the yarn center, world units (plies, loops and hairs).
 float yarn_reach_world() {
     return 3.0 * (yarn.ply_radius + yarn.ply_half_width) * yarn.yarn_scale;
+}
+
+// The core ribbon's level of detail (seed §16: as real fibers drop out with distance the core
+// grows by λ²). At full detail (λ = 1) the ribbon spans the inner fibers (core_half_width) and
+// carries the whole texture, whose v ∈ [0, 1] is the ply's [−E, E]; the inner fibers fill
+// the middle core_half_width/E of it. As λ² falls the ribbon widens to the whole ply E and the
+// texture is cut to the inner fibers' own span, so they are stretched over it and stand for
+// every fiber of the ply (inner and outer) instead of leaving the outer ring empty.
+// core_half_width_at: the ribbon's half-width (yarn units); core_v_span: the half-range of the
+// texture's v across it (1: all of it, core_half_width/E: the inner fibers only).
+float core_half_width_at(float lambda) {
+    return mix(yarn.ply_half_width, yarn.core_half_width, lambda * lambda);
+}
+
+float core_v_span(float lambda) {
+    return mix(yarn.core_half_width / yarn.ply_half_width, 1.0, lambda * lambda);
+}
+
+// Covered fraction across one ply (src/coverage.rs: the union of the model's fibers, averaged
+// along the yarn), 16 bins from the ply's center out to its semi-axis E. A core that stands
+// for all of its ply's fibers (λ < 1) covers this much of each pixel (alpha-to-coverage).
+uniform float ply_coverage[16];
+
+float coverage_at(float x) {
+    float f = clamp(abs(x), 0.0, 1.0) * 16.0 - 0.5;
+    int i = int(floor(f));
+    float w = f - float(i);
+    float a = ply_coverage[clamp(i, 0, 15)];
+    float b = ply_coverage[clamp(i + 1, 0, 15)];
+    // Past the last bin's center the coverage falls to 0 at the span's end.
+    return abs(x) >= 1.0 ? 0.0 : (i >= 15 ? mix(a, 0.0, w) : mix(a, b, w));
 }

@@ -1,0 +1,133 @@
+//! How much of a ply its fibers cover, across its width: what a ply's core must cover when it
+//! stands for all of the ply's fibers (level of detail, λ < 1), so that a distant yarn keeps
+//! the coverage, and so the brightness, of its sub-pixel fibers (issue 8).
+//!
+//! How it works: each ply is seen side on, looking down the yarn cross-section's y axis. At
+//! each of [`Z_SAMPLES`] positions z spread over the longer of the ply pitch and the fiber
+//! pitch (both turn the fibers about the axis), every fiber of the ply, flyaways included, is
+//! evaluated with the yarn model itself ([`fiber_point_in_yarn`], Zhao et al. 2016 Eq. 2–4),
+//! and covers the interval `x ± fiber_radius` (x measured from its ply's center,
+//! [`ply_center_in_yarn`]) of a fine grid across the ply. A grid cell is covered at that z if
+//! some fiber covers it (the union: fibers hide each other, they do not add up); the profile is
+//! the covered fraction averaged over z and over the plies, folded about the ply center (the
+//! average is symmetric up to sampling noise) and reduced to [`PROFILE_BINS`] bins from the
+//! center out to the ply's semi-axis E. Deterministic: a fixed z grid, no randomness of its own.
+
+use fibra_model::cloth::Cloth;
+use fibra_model::yarn::{fiber_point_in_yarn, ply_center_in_yarn};
+
+/// Bins of a profile from the center (bin 0) to the span (the last bin); the shaders'
+/// `ply_coverage[16]` has as many.
+pub const PROFILE_BINS: usize = 16;
+/// Cross-sections averaged.
+pub const Z_SAMPLES: usize = 384;
+/// Fine cells per profile bin (each side of the center).
+const CELLS_PER_BIN: usize = 32;
+
+/// Covered fraction across a ply, from its center outward.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlyCoverage {
+    /// Half-width of the profile, yarn units (the ply's semi-axis E).
+    pub span: f32,
+    /// Covered fraction at (i + 0.5)/PROFILE_BINS · span from a ply's center.
+    pub ply: [f32; PROFILE_BINS],
+}
+
+impl PlyCoverage {
+    pub fn new(cloth: &Cloth) -> PlyCoverage {
+        let p = &cloth.params;
+        let span = p.ellipse_long.max(p.ellipse_short);
+        PlyCoverage {
+            span,
+            ply: profile(cloth, span),
+        }
+    }
+}
+
+fn profile(cloth: &Cloth, span: f32) -> [f32; PROFILE_BINS] {
+    let t = &cloth.table;
+    let c = &cloth.consts;
+    let r = cloth.params.fiber_radius;
+    let half_cells = PROFILE_BINS * CELLS_PER_BIN;
+    let cells = 2 * half_cells;
+    let cell = span.max(1e-9) / half_cells as f32;
+    let mut sum = vec![0u32; cells];
+    let mut hit = vec![false; cells];
+    let length = c.ply_pitch.abs().max(c.fiber_pitch.abs());
+    let length = if length.is_finite() && length > 0.0 {
+        length
+    } else {
+        1.0
+    };
+    let mut layers = 0u32;
+    for k in 0..Z_SAMPLES {
+        let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
+        for ply in 0..t.ply_count {
+            hit.iter_mut().for_each(|h| *h = false);
+            let center = ply_center_in_yarn(c, ply, z).x;
+            for j in 0..t.fibers_per_ply {
+                let (f, row) = t.fiber(ply, j);
+                let x = fiber_point_in_yarn(c, f, row, z).p.x - center;
+                let lo = ((x - r) / cell + half_cells as f32).floor().max(0.0) as usize;
+                let hi = ((x + r) / cell + half_cells as f32)
+                    .ceil()
+                    .min(cells as f32) as usize;
+                for h in hit.iter_mut().take(hi).skip(lo) {
+                    *h = true;
+                }
+            }
+            for (s, h) in sum.iter_mut().zip(&hit) {
+                *s += u32::from(*h);
+            }
+            layers += 1;
+        }
+    }
+    let mut out = [0.0f32; PROFILE_BINS];
+    for (b, o) in out.iter_mut().enumerate() {
+        let mut total = 0u32;
+        for i in 0..CELLS_PER_BIN {
+            total += sum[half_cells + b * CELLS_PER_BIN + i];
+            total += sum[half_cells - 1 - b * CELLS_PER_BIN - i];
+        }
+        *o = total as f32 / (2 * CELLS_PER_BIN) as f32 / layers.max(1) as f32;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fibra_model::cloth::ClothOptions;
+    use fibra_model::presets::preset;
+
+    fn cloth(fiber_radius: f32) -> Cloth {
+        let pts: Vec<[f32; 3]> = (0..4).map(|i| [i as f32 * 0.3, 0.0, 0.0]).collect();
+        let mut p = preset("cotton1").unwrap();
+        p.fiber_radius = fiber_radius;
+        Cloth::new(&[(false, &pts[..])], p, &ClothOptions::default()).unwrap()
+    }
+
+    #[test]
+    fn a_ply_is_dense_at_its_center_and_thins_out_to_its_edge() {
+        let pr = PlyCoverage::new(&cloth(0.0012));
+        println!("{:?}", pr.ply);
+        // cotton1: 75 fibers of radius 0.0012 in a ply of semi-axis 0.0257, crowded toward
+        // the center (p(R) of Zhao et al. 2016 Eq. 1 falls to ε = 0 at R = 1).
+        assert!(pr.ply[0] > 0.9, "{:?}", pr.ply);
+        assert!(pr.ply.iter().all(|v| (0.0..=1.0).contains(v)));
+        assert!(pr.ply[PROFILE_BINS - 1] < 0.6 * pr.ply[0], "{:?}", pr.ply);
+        assert_eq!(pr, PlyCoverage::new(&cloth(0.0012)), "deterministic");
+        // Thinner fibers cover less, everywhere and in total.
+        let thin = PlyCoverage::new(&cloth(0.0003));
+        let total = |p: &PlyCoverage| p.ply.iter().sum::<f32>();
+        assert!(
+            total(&thin) < 0.8 * total(&pr),
+            "{:?} vs {:?}",
+            thin.ply,
+            pr.ply
+        );
+        for (a, b) in thin.ply.iter().zip(&pr.ply) {
+            assert!(a <= b, "{:?} vs {:?}", thin.ply, pr.ply);
+        }
+    }
+}
