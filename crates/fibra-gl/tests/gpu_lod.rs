@@ -1,7 +1,9 @@
-//! Level of detail keeps the look (issue 8): as the camera backs away from a knit swatch step
-//! by step, the picture with LOD on covers as many pixels and sends as much light as the one
-//! with every real fiber drawn (`lod: false`): what LOD removes, the wider cores, faded fibers
-//! and yarn ribbons give back. With CI=true a missing EGL device fails instead of skipping.
+//! Level of detail keeps the coverage (issue 8): as the camera backs away from a knit swatch
+//! step by step, the picture with LOD on covers at least as many pixels as the one with every
+//! real fiber drawn (`lod: false`), less 2 %: what LOD removes, the wider cores, faded fibers
+//! and yarn ribbons give back. (Brightness is judged against the exact reference, in
+//! `crates/fibra/tests/cli_fidelity.rs`: LOD off is no reference for it, its inner fibers are a
+//! texture too.) With CI=true a missing EGL device fails instead of skipping.
 
 #![allow(clippy::unwrap_used)]
 
@@ -14,7 +16,7 @@ use fibra_gl::{Camera, Framing, RenderSettings};
 
 /// A pixel is covered when a channel is this far from the background.
 const FG_THRESHOLD: u8 = 8;
-/// LOD may change the covered fraction and the mean luminance by this much (relative).
+/// LOD may lose this much of the covered fraction (relative).
 const TOLERANCE: f64 = 0.02;
 
 const SIZE: FrameSize = FrameSize {
@@ -44,7 +46,7 @@ fn at_distance(cloth: &fibra_model::cloth::Cloth, k: f32) -> Camera {
 }
 
 #[test]
-fn lod_never_removes_more_coverage_or_light_than_it_gives_back() {
+fn lod_never_removes_more_coverage_than_it_gives_back() {
     let Some((_ctx, gl)) = common::context() else {
         return;
     };
@@ -80,13 +82,9 @@ fn lod_never_removes_more_coverage_or_light_than_it_gives_back() {
             qb.primitives_generated
         );
         assert!(cb > 0.01, "the swatch is drawn at {k}×");
-        if dc < -TOLERANCE || dl.abs() > TOLERANCE {
-            failures.push(format!(
-                "{k}×: coverage {:+.1} %, luminance {:+.1} %",
-                100.0 * dc,
-                100.0 * dl
-            ));
+        if dc < -TOLERANCE {
+            failures.push(format!("{k}×: coverage {:+.1} %", 100.0 * dc));
         }
     }
-    assert!(failures.is_empty(), "LOD changes the look: {failures:?}");
+    assert!(failures.is_empty(), "LOD loses coverage: {failures:?}");
 }

@@ -9,3 +9,4 @@
     flat float ply;
     vec3 offset;
     flat float lambda;
+    float core_lambda; // a core's λ at this point (per vertex: no step between patches)

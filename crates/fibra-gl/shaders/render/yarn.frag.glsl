@@ -55,8 +55,8 @@ void main() {
         vec4 nd = texture(core_normal_depth, st);
         // Full detail: the texture's fibrous silhouette (alpha test). As fibers drop out the
         // core stands for the whole ply, and covers what the ply's fibers cover across it.
-        float k = gs.lambda * gs.lambda;
-        float x_ply = abs(gs.uv.y) / core_v_span(gs.lambda) * core_half_width_at(gs.lambda) / yarn.ply_half_width;
+        float k = gs.core_lambda * gs.core_lambda;
+        float x_ply = abs(gs.uv.y) / core_v_span(gs.core_lambda) * core_half_width_at(gs.core_lambda) / yarn.ply_half_width;
         alpha = mix(coverage_at(x_ply), step(0.5, nd.a), k);
         if (depth_only ? nd.a < 0.5 : alpha < 0.0625) {
             discard;
@@ -66,13 +66,24 @@ void main() {
             return;
         }
         vec4 dr = texture(core_direction_radial, st);
+        if (nd.a < 0.5) {
+            // An empty texel of a core that stands for its whole ply (λ < 1, covered by the
+            // ply's profile): shade it as the fibers around it, from a 16× coarser mip level
+            // with the empty texels' share taken out (they hold normal and direction 0.5,
+            // depth and radial 0, coverage 0).
+            vec4 nb = texture(core_normal_depth, st, 4.0);
+            vec4 db = texture(core_direction_radial, st, 4.0);
+            float a = max(nb.a, 1.0 / 255.0);
+            nd = vec4(0.5 + (nb.rg - 0.5) / a, nb.b / a, 1.0);
+            dr = vec4(0.5 + (db.rg - 0.5) / a, db.b / a, 1.0);
+        }
         vec2 n2 = nd.rg * 2.0 - 1.0;
         N = normalize(S * n2.x + T * n2.y + W * sqrt(max(1.0 - dot(n2, n2), 0.0)));
         vec2 d2 = dr.rg * 2.0 - 1.0;
         T_shade = normalize(S * d2.x + T * d2.y);
         // The texture's radial is over E; on a ribbon widened past the inner fibers (LOD) its
         // texels stand for fibers out to the ply's surface (yarn_common.glsl, core_v_span).
-        radial = min(dr.b / core_v_span(gs.lambda), 1.0);
+        radial = min(dr.b / core_v_span(gs.core_lambda), 1.0);
         q = normalize(N - dot(N, T) * T) * radial;
     } else {
         // A real fiber is a thin cylinder: its normal turns across the ribbon.

@@ -46,9 +46,9 @@ void main() {
         // Yarn-level LOD: the whole yarn as one ribbon.
         half_yarn = yarn.yarn_half_width;
     } else if (kind < 0.5) {
-        // Core: from the inner fibers' extent at full detail to the whole ply at λ = 0 (seed §16).
+        // Core: from the inner fibers' extent at full detail to the whole ply at λ = 0 (seed
+        // §16), by the λ of each end (below), so that neighbouring patches meet.
         half_yarn = core_half_width_at(lambda);
-        v_span = core_v_span(lambda);
     } else {
         half_yarn = yarn.fiber_radius / yarn.yarn_scale;
     }
@@ -60,6 +60,12 @@ void main() {
         side = len > 1e-6 ? side / len : normalize(cross(te[i].tangent, vec3(0.0, 0.0, 1.0) + view));
         float dist = length(camera_position - p);
         float min_half = 0.5 * min_width_px * dist / pixels_per_unit_at_1;
+        // A core's λ at this end (1 with LOD off; the exact pass draws no cores).
+        float core_lambda = kind < 0.5 ? lod_lambda_at(dist) : lambda;
+        if (kind < 0.5) {
+            half_yarn = core_half_width_at(core_lambda);
+            v_span = core_v_span(core_lambda);
+        }
         float half_w = max(half_yarn * yarn.yarn_scale, (kind < 0.5 || kind > 3.5) ? 0.0 : min_half);
         if (kind > 0.5 && kind < 3.5) {
             // The fiber fading in or out with λ: a narrower ribbon covers less of its pixels.
@@ -77,6 +83,7 @@ void main() {
             gs.ply = te[i].ply;
             gs.offset = te[i].offset;
             gs.lambda = lambda;
+            gs.core_lambda = core_lambda;
             gl_Position = clip_from_world * vec4(q, 1.0);
             EmitVertex();
         }

@@ -13,23 +13,10 @@ patch out float tc_fibers_per_ply;
 patch out float tc_yarn_level; // 1: the whole yarn as one ribbon (below yarn_lod_px)
 
 uniform bool cull_enabled;
-uniform bool lod_enabled;
-uniform float lod_width_px;      // ω_LoD
 uniform float yarn_lod_px;       // a yarn narrower than this is one ribbon (0: never)
 uniform float segment_px;        // target screen length of one fiber segment
 uniform int forced_segments;     // > 0: fixed segments per isoline (tests)
 uniform float z_step;            // finest sample spacing along the yarn, yarn units
-
-// λ of seed §15 from the fiber's and the ply's screen widths.
-float lod_lambda(float w_fiber, float w_ply, float w_lod) {
-    if (w_lod <= w_fiber) {
-        return 1.0;
-    }
-    if (w_ply <= w_lod) {
-        return 0.0;
-    }
-    return (w_fiber / w_lod) * (w_ply - w_lod) / (w_ply - w_fiber);
-}
 
 void main() {
     tc_position_z[gl_InvocationID] = v_position_z[gl_InvocationID];
@@ -52,9 +39,7 @@ void main() {
     }
     float dist = max(length(center - camera_position), 1e-6);
     float px_per_unit = pixels_per_unit_at_1 / dist;
-    float w_ply = 2.0 * yarn.ply_half_width * yarn.yarn_scale * px_per_unit;
-    float w_fiber = 2.0 * yarn.fiber_radius * px_per_unit;
-    float lambda = lod_enabled ? lod_lambda(w_fiber, w_ply, lod_width_px) : 1.0;
+    float lambda = lod_lambda_at(dist);
     // The last fiber drawn fades in (yarn.geom.glsl, fiber_fade).
     int n = int(floor(lod_fiber_count(lambda) + 0.5));
     float w_yarn = 2.0 * yarn.yarn_half_width * yarn.yarn_scale * px_per_unit;

@@ -3,6 +3,28 @@
 #include "render/view.glsl"
 
 uniform int fibers_limit; // real fibers per ply at most (≤ yarn.real_fibers_per_ply)
+uniform bool lod_enabled;
+uniform float lod_width_px; // ω_LoD
+
+// λ of seed §15 from the fiber's and the ply's screen widths.
+float lod_lambda(float w_fiber, float w_ply, float w_lod) {
+    if (w_lod <= w_fiber) {
+        return 1.0;
+    }
+    if (w_ply <= w_lod) {
+        return 0.0;
+    }
+    return (w_fiber / w_lod) * (w_ply - w_lod) / (w_ply - w_fiber);
+}
+
+// λ at `dist` world units from the camera (1 with LOD off): the ply's and the fiber's widths
+// in pixels there (seed §15).
+float lod_lambda_at(float dist) {
+    float px_per_unit = pixels_per_unit_at_1 / max(dist, 1e-6);
+    float w_ply = 2.0 * yarn.ply_half_width * yarn.yarn_scale * px_per_unit;
+    float w_fiber = 2.0 * yarn.fiber_radius * px_per_unit;
+    return lod_enabled ? lod_lambda(w_fiber, w_ply, lod_width_px) : 1.0;
+}
 
 // Real fibers per ply at level of detail λ, as a real number: n_max·λ² (seed §15). The
 // tessellation draws round(n) of them, outermost first, as before; the last one drawn fades
