@@ -1,27 +1,37 @@
 #!/usr/bin/env bash
 # fibra's fidelity suite: how close is the real-time picture to the fibers it stands for?
 #
-#   scripts/fidelity.sh [--ci | --docs | --full] [--out DIR] [--only NAME] [--publish]
+#   scripts/fidelity.sh [--ci | --docs | --full] [--out DIR] [--only NAME] [--publish] [--reuse-exact]
 #
-# For each scene (a straight yarn of every fitted preset, the built-in knit swatch, and a close,
-# middle and far view of openwork_trellis) it renders
+# For each scene (a straight yarn of every fitted preset, the built-in knit swatch, a close,
+# middle and far view of openwork_trellis, and a middle and far view of the glove and of the
+# alien sweater) it renders
 #   rt        fibra render (all components on: core texture, LOD, culling)
 #   rt_nolod  fibra render --no-lod
 #   rt_nocore fibra render --no-core (only the real fibers the GPU builds, no core texture)
 #   rt_fiberlod fibra render --yarn-lod-px 0 (fiber LOD only, no one-ribbon yarns)
 #   rt_pbr    fibra render --pbr --shadows --self-shadows (the physically based options)
-#   exact     fibra reference --exact (every fiber real, same rasterizer and shading)
+#   exact     fibra reference --exact (every fiber real, same rasterizer and shading), seed 1
+#   exact_s2  the same with --seed 2: another draw of the same fibers, as true as the first
 #   pt        fibra reference (Mitsuba 3 path tracer, hair BSDF)
 # and reports mean LDR-FLIP at 67 ppd (fibra compare) between them, and the fiber segments
-# generated with LOD on and off (fibra render --stats). The swatch also gets the path tracer's
+# generated with LOD on and off (fibra render --stats). The yardstick is the seed floor,
+# FLIP(exact, exact_s2): two pictures that differ only in the fibers' random draw are as far
+# apart as two equally true pictures can be, so every real-time result is also reported as a
+# ratio to it (1 is as close as possible; the goal is <= 1.25). Next to it: the mean linear
+# luminance and the covered fraction of pixels (a channel more than 8/255 off the background)
+# of the real-time picture, relative to the exact one's (fibra compare --stats). The swatch also gets the path tracer's
 # components: diffuse BSDF with direct light only (--max-depth 2), diffuse with multiple
 # scattering, and hair.
 #
-# Modes: --ci (default) 160x120, 16 spp, no path-traced trellis views (3 min on 2 cores); --docs 320x240, 64 spp
+# Modes: --ci (default) 160x120, 16 spp, no path-traced trellis views (3 min on 2 cores, and
+# about 30 more for the glove and sweater, whose exact references are large); --docs 320x240, 64 spp
 # (the pictures in docs/fidelity and the numbers in FIDELITY.md); --full 800x600, 256 spp
 # (a workstation: expect hours on two cores). --only NAME runs the scenes whose name contains
-# NAME (yarn_, swatch, trellis). --publish writes one picture strip per scene and the tables to
-# docs/fidelity (what FIDELITY.md shows).
+# NAME (yarn_, swatch, trellis, glove, alien). --reuse-exact keeps exact.png and exact_s2.png
+# already in the output folder (they depend only on the model, the view and the exact pass).
+# --publish writes one picture strip per scene and the tables to docs/fidelity (what
+# FIDELITY.md shows).
 # Needs a release build (built if missing), Mitsuba 3 for the path-traced column
 # (pip install -r python/requirements.txt; skipped loudly without it) and the shared data
 # (FIBRA_DATA, default ../shared/data; the trellis scenes skip loudly without it, and fail
@@ -32,13 +42,15 @@ MODE=ci
 OUT=""
 PUBLISH=0
 ONLY=""
+REUSE=0
 while [ $# -gt 0 ]; do
     case "$1" in
         --ci | --docs | --full) MODE="${1#--}" ;;
         --out) OUT="$2"; shift ;;
         --publish) PUBLISH=1 ;;
         --only) ONLY="$2"; shift ;;
-        *) echo "usage: $0 [--ci|--docs|--full] [--out DIR] [--only NAME] [--publish]" >&2; exit 2 ;;
+        --reuse-exact) REUSE=1 ;;
+        *) echo "usage: $0 [--ci|--docs|--full] [--out DIR] [--only NAME] [--publish] [--reuse-exact]" >&2; exit 2 ;;
     esac
     shift
 done
@@ -64,13 +76,15 @@ if ! "$PY" -c "import mitsuba, numpy" 2>/dev/null; then
 fi
 DATA="${FIBRA_DATA:-$ROOT/../shared/data}"
 TRELLIS="$DATA/bcc/openwork_trellis_pattern.bcc"
+GLOVE="$DATA/bcc/glove.bcc"
+ALIEN="$DATA/bcc/alien_sweater.bcc"
 
 # The first palette colour for every yarn: the path tracer has one material per scene.
 COLORS="$OUT/colors.txt"
 echo "0.78 0.33 0.18" > "$COLORS"
 VIEW=(--width "$W" --height "$H" --colors "$COLORS")
 RESULTS="$OUT/results.tsv"
-printf 'scene\tsegs_lod\tsegs_nolod\tcut\tsegs_exact\tflip_rt_exact\tflip_nolod_exact\tlod_delta\tflip_nocore_exact\tsegs_fiberlod\tflip_fiberlod_exact\tflip_pt_exact\tflip_pt_rt\tflip_pt_rtpbr\tsecs_exact\tsecs_pt\n' > "$RESULTS"
+printf 'scene\tsegs_lod\tsegs_nolod\tcut\tsegs_exact\tflip_rt_exact\tflip_nolod_exact\tlod_delta\tflip_nocore_exact\tsegs_fiberlod\tflip_fiberlod_exact\tflip_pt_exact\tflip_pt_rt\tflip_pt_rtpbr\tsecs_exact\tsecs_pt\tfloor\tratio\tratio_nolod\tlum_exact\tlum_rt_pct\tcover_exact\tcover_rt_pct\n' > "$RESULTS"
 
 flip() { "$FIBRA" compare "$1" "$2" ${3:+-o "$3"} 2>/dev/null; }
 segments() { sed -n 's/.*fiber segments generated \([0-9]*\).*/\1/p' "$1"; }
@@ -88,8 +102,13 @@ scene() {
     "$FIBRA" render "$@" "${VIEW[@]}" -o "$d/rt_nocore.png" --no-core 2> /dev/null
     "$FIBRA" render "$@" "${VIEW[@]}" -o "$d/rt_fiberlod.png" --yarn-lod-px 0 --stats 2> "$d/rt_fiberlod.log"
     local t0; t0=$(date +%s)
-    "$FIBRA" reference --exact "$@" "${VIEW[@]}" -o "$d/exact.png" 2> "$d/exact.log"
+    if [ "$REUSE" = 0 ] || [ ! -f "$d/exact.png" ] || [ ! -s "$d/exact.log" ]; then
+        "$FIBRA" reference --exact "$@" "${VIEW[@]}" -o "$d/exact.png" 2> "$d/exact.log"
+    fi
     local se; se=$(seconds "$t0")
+    if [ "$REUSE" = 0 ] || [ ! -f "$d/exact_s2.png" ]; then
+        "$FIBRA" reference --exact "$@" "${VIEW[@]}" --seed 2 -o "$d/exact_s2.png" 2> /dev/null
+    fi
     local fpe=- fpr=- fpp=- sp=-
     if [ "$pt" = 1 ] && [ "$HAVE_MITSUBA" = 1 ]; then
         t0=$(date +%s)
@@ -111,11 +130,21 @@ scene() {
     local sf ff
     sf=$(segments "$d/rt_fiberlod.log")
     ff=$(flip "$d/exact.png" "$d/rt_fiberlod.png")
+    local floor st
+    floor=$(flip "$d/exact.png" "$d/exact_s2.png")
+    st=$("$FIBRA" compare --stats "$d/exact.png" "$d/rt.png" 2>/dev/null)
+    local ratio ratio_n lum_x lum_p cov_x cov_p
+    ratio=$(awk -v a="$fr" -v b="$floor" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }')
+    ratio_n=$(awk -v a="$fn" -v b="$floor" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }')
+    read -r _ lum_x lum_p cov_x cov_p <<< "$st"
+    lum_p=$(awk -v a="$lum_p" -v b="$lum_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
+    cov_p=$(awk -v a="$cov_p" -v b="$cov_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
     local cut delta
     cut=$(awk -v a="$sn" -v b="$sl" 'BEGIN { printf "%.1f", (b > 0 ? a / b : 0) }')
     delta=$(awk -v a="$fr" -v b="$fn" 'BEGIN { printf "%+.4f", a - b }')
-    printf '%s\t%s\t%s\t%s\t%s\t%.4f\t%.4f\t%s\t%.4f\t%s\t%.4f\t%s\t%s\t%s\t%s\t%s\n' "$name" "$sl" "$sn" \
-        "$cut" "$sx" "$fr" "$fn" "$delta" "$fc" "$sf" "$ff" "$fpe" "$fpr" "$fpp" "$se" "$sp" >> "$RESULTS"
+    printf '%s\t%s\t%s\t%s\t%s\t%.4f\t%.4f\t%s\t%.4f\t%s\t%.4f\t%s\t%s\t%s\t%s\t%s\t%.4f\t%s\t%s\t%.4f\t%s\t%.4f\t%s\n' "$name" "$sl" "$sn" \
+        "$cut" "$sx" "$fr" "$fn" "$delta" "$fc" "$sf" "$ff" "$fpe" "$fpr" "$fpp" "$se" "$sp" \
+        "$floor" "$ratio" "$ratio_n" "$lum_x" "$lum_p" "$cov_x" "$cov_p" >> "$RESULTS"
 }
 
 # The path tracer's components on one scene: what each costs against the exact reference.
@@ -164,6 +193,19 @@ else
     [ "${CI:-}" = true ] && { echo "error: $TRELLIS is missing (FIBRA_DATA) under CI=true" >&2; exit 1; }
     echo "SKIPPED: trellis views ($TRELLIS not found; set FIBRA_DATA)" >&2
 fi
+# A middle view (yarn about 12 px at 160 px wide, the cores' LOD; the camera stays outside the
+# model) and the whole model (yarns under a pixel: whole-yarn ribbons) of two garments.
+# Their exact references draw 134 M (glove) and 306 M (sweater) vertices: minutes each.
+for garment in "glove:$GLOVE:0.2" "alien:$ALIEN:0.17"; do
+    IFS=: read -r gname gpath gzoom <<< "$garment"
+    if [ -f "$gpath" ]; then
+        scene "${gname}_middle" 0 "$gpath" --zoom "$gzoom"
+        scene "${gname}_far" 0 "$gpath"
+    else
+        [ "${CI:-}" = true ] && { echo "error: $gpath is missing (FIBRA_DATA) under CI=true" >&2; exit 1; }
+        echo "SKIPPED: $gname views ($gpath not found; set FIBRA_DATA)" >&2
+    fi
+done
 
 if [ "$PUBLISH" = 1 ]; then
     # One JPEG strip per scene, side by side: rt | rt --no-lod | exact | path-traced | FLIP map
