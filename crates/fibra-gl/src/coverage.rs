@@ -31,6 +31,10 @@ pub struct PlyCoverage {
     pub span: f32,
     /// Covered fraction at (i + 0.5)/PROFILE_BINS · span from a ply's center.
     pub ply: [f32; PROFILE_BINS],
+    /// The distance AO's weight smoothstep(r) (seed §13, `distance_ao`) averaged over the
+    /// fibers a camera sees first across a whole yarn (r: their distance from their ply's
+    /// center over E): what a whole-yarn ribbon's AO stands for.
+    pub yarn_visible_ao: f32,
 }
 
 impl PlyCoverage {
@@ -40,6 +44,7 @@ impl PlyCoverage {
         PlyCoverage {
             span,
             ply: profile(cloth, span),
+            yarn_visible_ao: visible_ao(cloth),
         }
     }
 }
@@ -94,6 +99,59 @@ fn profile(cloth: &Cloth, span: f32) -> [f32; PROFILE_BINS] {
     out
 }
 
+/// Mean smoothstep(r) of the nearest fiber (seen from +y) over the cells a yarn covers.
+fn visible_ao(cloth: &Cloth) -> f32 {
+    let t = &cloth.table;
+    let c = &cloth.consts;
+    let p = &cloth.params;
+    let r = p.fiber_radius;
+    let e = p.ellipse_long.max(p.ellipse_short).max(1e-9);
+    let span = 2.0 * p.yarn_radius().max(1e-9);
+    let cells = 2 * PROFILE_BINS * CELLS_PER_BIN;
+    let cell = 2.0 * span / cells as f32;
+    let length = c.ply_pitch.abs().max(c.fiber_pitch.abs());
+    let length = if length.is_finite() && length > 0.0 {
+        length
+    } else {
+        1.0
+    };
+    let (mut sum, mut count) = (0.0f64, 0u64);
+    let mut front = vec![(f32::NEG_INFINITY, 0.0f32); cells];
+    for k in 0..Z_SAMPLES {
+        let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
+        front.iter_mut().for_each(|f| *f = (f32::NEG_INFINITY, 0.0));
+        for ply in 0..t.ply_count {
+            let center = ply_center_in_yarn(c, ply, z).truncate();
+            for j in 0..t.fibers_per_ply {
+                let (f, row) = t.fiber(ply, j);
+                let q = fiber_point_in_yarn(c, f, row, z).p.truncate();
+                let radial = ((q - center).length() / e).min(1.0);
+                let lo = ((q.x - r) / cell + cells as f32 / 2.0).floor().max(0.0) as usize;
+                let hi = ((q.x + r) / cell + cells as f32 / 2.0)
+                    .ceil()
+                    .min(cells as f32) as usize;
+                for fr in front.iter_mut().take(hi).skip(lo) {
+                    if q.y > fr.0 {
+                        *fr = (q.y, radial);
+                    }
+                }
+            }
+        }
+        for &(y, radial) in &front {
+            if y > f32::NEG_INFINITY {
+                // smoothstep(0, 1, r), as distance_ao in shading.glsl.
+                sum += f64::from(radial * radial * (3.0 - 2.0 * radial));
+                count += 1;
+            }
+        }
+    }
+    if count == 0 {
+        1.0
+    } else {
+        (sum / count as f64) as f32
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -110,7 +168,8 @@ mod tests {
     #[test]
     fn a_ply_is_dense_at_its_center_and_thins_out_to_its_edge() {
         let pr = PlyCoverage::new(&cloth(0.0012));
-        println!("{:?}", pr.ply);
+        println!("{:?} visible AO weight {}", pr.ply, pr.yarn_visible_ao);
+        assert!((0.0..=1.0).contains(&pr.yarn_visible_ao));
         // cotton1: 75 fibers of radius 0.0012 in a ply of semi-axis 0.0257, crowded toward
         // the center (p(R) of Zhao et al. 2016 Eq. 1 falls to ε = 0 at R = 1).
         assert!(pr.ply[0] > 0.9, "{:?}", pr.ply);

@@ -568,6 +568,7 @@ impl YarnRenderer {
         self.set("fibers_limit", s.fibers_limit as i32)?;
         self.set("z_step", self.z_step())?;
         let cov = &self.coverage;
+        self.set("yarn_visible_ao", cov.yarn_visible_ao)?;
         for (i, c) in cov.ply.iter().enumerate() {
             self.set(&format!("ply_coverage[{i}]"), *c)?;
         }

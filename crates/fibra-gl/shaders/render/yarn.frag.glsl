@@ -102,6 +102,10 @@ void main() {
     }
     vec3 L = normalize(light_direction);
     float ao = ao_enabled ? distance_ao(radial, ao_min) : 1.0;
+    if (ao_enabled && gs.kind > 3.5) {
+        // A whole-yarn ribbon: the AO of the fibers a camera sees of the yarn (coverage.rs).
+        ao = mix(ao_min, 1.0, yarn_visible_ao);
+    }
     float visibility = shadow_visibility(gs.position);
     if (self_shadows_enabled) {
         if (gs.kind > 3.5) {

@@ -65,6 +65,8 @@ float core_v_span(float lambda) {
 // along the yarn), 16 bins from the ply's center out to its semi-axis E. A core that stands
 // for all of its ply's fibers (λ < 1) covers this much of each pixel (alpha-to-coverage).
 uniform float ply_coverage[16];
+// smoothstep(radial) of distance_ao averaged over the fibers seen first across a yarn.
+uniform float yarn_visible_ao;
 
 float coverage_at(float x) {
     float f = clamp(abs(x), 0.0, 1.0) * 16.0 - 0.5;
