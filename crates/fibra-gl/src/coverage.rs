@@ -1,6 +1,7 @@
 //! How much of a ply its fibers cover, across its width: what a ply's core must cover when it
 //! stands for all of the ply's fibers (level of detail, λ < 1), so that a distant yarn keeps
-//! the coverage, and so the brightness, of its sub-pixel fibers (issue 8).
+//! the coverage, and so the brightness, of its sub-pixel fibers (issue 8); and how occluded
+//! the fibers are that a camera sees of a whole yarn (the whole-yarn ribbons' AO).
 //!
 //! How it works: each ply is seen side on, looking down the yarn cross-section's y axis. At
 //! each of [`Z_SAMPLES`] positions z spread over the longer of the ply pitch and the fiber
@@ -11,7 +12,10 @@
 //! some fiber covers it (the union: fibers hide each other, they do not add up); the profile is
 //! the covered fraction averaged over z and over the plies, folded about the ply center (the
 //! average is symmetric up to sampling noise) and reduced to [`PROFILE_BINS`] bins from the
-//! center out to the ply's semi-axis E. Deterministic: a fixed z grid, no randomness of its own.
+//! center out to the ply's semi-axis E. The same sweep over the whole yarn (all plies in one
+//! grid, each cell keeping the fiber nearest the camera) gives the mean distance-AO weight
+//! smoothstep(r) of the fibers a camera sees of a yarn, for the whole-yarn ribbons.
+//! Deterministic: a fixed z grid, no randomness of its own.
 
 use fibra_model::cloth::Cloth;
 use fibra_model::yarn::{fiber_point_in_yarn, ply_center_in_yarn};
