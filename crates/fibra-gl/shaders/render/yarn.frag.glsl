@@ -66,17 +66,6 @@ void main() {
             return;
         }
         vec4 dr = texture(core_direction_radial, st);
-        if (nd.a < 0.5) {
-            // An empty texel of a core that stands for its whole ply (λ < 1, covered by the
-            // ply's profile): shade it as the fibers around it, from a 16× coarser mip level
-            // with the empty texels' share taken out (they hold normal and direction 0.5,
-            // depth and radial 0, coverage 0).
-            vec4 nb = texture(core_normal_depth, st, 4.0);
-            vec4 db = texture(core_direction_radial, st, 4.0);
-            float a = max(nb.a, 1.0 / 255.0);
-            nd = vec4(0.5 + (nb.rg - 0.5) / a, nb.b / a, 1.0);
-            dr = vec4(0.5 + (db.rg - 0.5) / a, db.b / a, 1.0);
-        }
         vec2 n2 = nd.rg * 2.0 - 1.0;
         N = normalize(S * n2.x + T * n2.y + W * sqrt(max(1.0 - dot(n2, n2), 0.0)));
         vec2 d2 = dr.rg * 2.0 - 1.0;
