@@ -5,9 +5,9 @@
 //!
 //! A 4×3 knit swatch at 160×120 from half the framing distance (fibers partly real) to four
 //! times it (whole-yarn ribbons). Issue 8 asks for 2 %; what the renderer reaches is
-//! [`TOLERANCE`] (see FIDELITY.md: the cores fall 2–3 % short in coverage where the flyaways'
-//! faint halo of the exact fibers is missing). The previous renderer was 22 % short in coverage
-//! and 14 % in luminance at the framed view, so the test does tell.
+//! [`TOLERANCE`]: luminance −2.4 to −0.2 %, coverage −3.6 to −0.3 % (see FIDELITY.md: the
+//! flyaways' faint halo of the exact fibers is missing). The previous renderer was 22 % short
+//! in coverage and 14 % in luminance at the framed view, so the test does tell.
 
 #![allow(clippy::unwrap_used)]
 
