@@ -610,8 +610,11 @@ impl YarnRenderer {
             gl.patch_parameter_i32(glow::PATCH_VERTICES, 4);
             gl.enable(glow::DEPTH_TEST);
             // LOD ribbons cover a fraction of their pixels (yarn.frag.glsl's alpha); every
-            // other fragment has alpha 1, which covers all of its samples as before.
+            // other fragment has alpha 1, which covers all of its samples as before. The
+            // samples written keep alpha 1 (ALPHA_TO_ONE): the picture is opaque wherever it is
+            // covered, whoever composites it afterwards (the viewer blits it under egui).
             gl.enable(glow::SAMPLE_ALPHA_TO_COVERAGE);
+            gl.enable(glow::SAMPLE_ALPHA_TO_ONE);
             for (first, count) in draw_chunks(0, self.patch_count, self.vertices_per_patch_max(s)) {
                 let mut at = first;
                 while at < first + count {
@@ -626,6 +629,7 @@ impl YarnRenderer {
                 }
             }
             gl.disable(glow::SAMPLE_ALPHA_TO_COVERAGE);
+            gl.disable(glow::SAMPLE_ALPHA_TO_ONE);
             gl.bind_vertex_array(None);
             gl.active_texture(glow::TEXTURE0);
         }
