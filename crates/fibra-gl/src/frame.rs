@@ -51,13 +51,16 @@ pub fn new_target(
     gl: &std::sync::Arc<glow::Context>,
     size: FrameSize,
 ) -> Result<OffscreenTarget, GlError> {
-    OffscreenTarget::with_format(
-        gl,
-        size.width,
-        size.height,
-        size.msaa,
-        ColorFormat::Srgb8Alpha8,
-    )
+    new_target_as(gl, size, ColorFormat::Srgb8Alpha8)
+}
+
+/// Like [`new_target`] with a chosen colour format ([`ColorFormat::Rgba32F`] for HDR output).
+pub fn new_target_as(
+    gl: &std::sync::Arc<glow::Context>,
+    size: FrameSize,
+    format: ColorFormat,
+) -> Result<OffscreenTarget, GlError> {
+    OffscreenTarget::with_format(gl, size.width, size.height, size.msaa, format)
 }
 
 /// Bind `target` and clear it to [`BACKGROUND`] (colour and depth).

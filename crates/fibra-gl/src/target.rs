@@ -11,7 +11,9 @@
 //! The sample count is clamped to `GL_MAX_SAMPLES`; [`OffscreenTarget::samples`] reports what the
 //! driver granted (0 means no multisampling). With [`ColorFormat::Srgb8Alpha8`],
 //! [`OffscreenTarget::bind`] enables `GL_FRAMEBUFFER_SRGB`, so shaders write linear colour and
-//! the stored bytes are sRGB-encoded.
+//! the stored bytes are sRGB-encoded. With [`ColorFormat::Rgba32F`] nothing is encoded or
+//! clamped: the target holds the linear radiance the shaders write, and
+//! [`OffscreenTarget::read_rgba32f`] reads it back as floats (HDR output).
 
 use std::sync::Arc;
 
@@ -26,6 +28,8 @@ pub enum ColorFormat {
     Rgba8,
     /// `GL_SRGB8_ALPHA8`: the shader writes linear colour, bytes are sRGB-encoded.
     Srgb8Alpha8,
+    /// `GL_RGBA32F`: linear floats, neither encoded nor clamped.
+    Rgba32F,
 }
 
 impl ColorFormat {
@@ -33,6 +37,7 @@ impl ColorFormat {
         match self {
             ColorFormat::Rgba8 => glow::RGBA8,
             ColorFormat::Srgb8Alpha8 => glow::SRGB8_ALPHA8,
+            ColorFormat::Rgba32F => glow::RGBA32F,
         }
     }
 }
@@ -189,6 +194,35 @@ impl OffscreenTarget {
         }
         crate::check_gl_error(&self.gl, "reading the offscreen target")?;
         // glReadPixels returns the bottom row first; flip to top row first.
+        let flipped = pixels.chunks_exact(row).rev().flatten().copied().collect();
+        Ok(flipped)
+    }
+
+    /// Resolves and reads the image as linear RGBA floats, `width × height × 4` values, top row
+    /// first. On an 8-bit target the values are the stored bytes / 255 (still sRGB-encoded on
+    /// [`ColorFormat::Srgb8Alpha8`]); on [`ColorFormat::Rgba32F`] they are what the shaders wrote.
+    pub fn read_rgba32f(&self) -> Result<Vec<f32>, GlError> {
+        self.resolve();
+        let row = self.width as usize * 4;
+        let mut pixels = vec![0f32; row * self.height as usize];
+        // SAFETY: as in `read_rgba8`: the resolve FBO is bound for reading and `pixels` holds
+        // exactly width × height RGBA float pixels (4-byte values, any pack alignment fits), no
+        // pixel-pack buffer is bound, so GL writes into `pixels` and nowhere else.
+        unsafe {
+            let gl = &*self.gl;
+            gl.bind_buffer(glow::PIXEL_PACK_BUFFER, None);
+            gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
+            gl.read_pixels(
+                0,
+                0,
+                self.width as i32,
+                self.height as i32,
+                glow::RGBA,
+                glow::FLOAT,
+                glow::PixelPackData::Slice(bytemuck::cast_slice_mut(&mut pixels)),
+            );
+        }
+        crate::check_gl_error(&self.gl, "reading the offscreen target as floats")?;
         let flipped = pixels.chunks_exact(row).rev().flatten().copied().collect();
         Ok(flipped)
     }

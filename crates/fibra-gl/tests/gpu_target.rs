@@ -97,3 +97,23 @@ fn srgb_target_stores_encoded_bytes() {
     let got = f64::from(pixel(&img, 4, 2, 2)[0]);
     assert!((got - encoded).abs() <= 1.0, "got {got}, want {encoded:.1}");
 }
+
+#[test]
+fn float_target_keeps_linear_values_above_one_top_row_first() {
+    let Some((_ctx, gl)) = context() else { return };
+    let target = OffscreenTarget::with_format(&gl, 8, 4, 4, ColorFormat::Rgba32F).expect("target");
+    target.bind();
+    // Neither clamped to 1 nor sRGB-encoded: the values come back as cleared.
+    clear_with_corner(&gl, [0.25, 0.5, 3.0, 1.0], [7.5, 0.0, 0.125, 1.0], 2, 1);
+    let img = target.read_rgba32f().expect("read");
+    assert_eq!(img.len(), 8 * 4 * 4);
+    let at = |x: usize, y: usize| &img[(y * 8 + x) * 4..(y * 8 + x) * 4 + 4];
+    assert_eq!(
+        at(0, 3),
+        [7.5, 0.0, 0.125, 1.0],
+        "bottom-left corner is the last row"
+    );
+    assert_eq!(at(1, 3), [7.5, 0.0, 0.125, 1.0]);
+    assert_eq!(at(2, 3), [0.25, 0.5, 3.0, 1.0]);
+    assert_eq!(at(0, 0), [0.25, 0.5, 3.0, 1.0]);
+}
