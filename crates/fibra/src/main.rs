@@ -8,9 +8,11 @@ mod animate;
 mod camera_path;
 mod cmd;
 mod disk;
+mod hdr_out;
 mod knit_args;
 mod load;
 mod progress;
+mod tonemap;
 mod video;
 
 use clap::{Parser, Subcommand};

@@ -1,17 +1,20 @@
-//! `fibra render [MODEL] -o out.png`: the real-time renderer, headless, to a PNG.
+//! `fibra render [MODEL] -o out.png`: the real-time renderer, headless, to a PNG (or the linear
+//! radiance to an `.exr`, see [`crate::hdr_out`]).
 
 use crate::animate::{self, AnimArgs};
 use crate::camera_path::{CameraArgs, CameraMotion};
 use crate::cmd::sample::sample_file;
 use crate::cmd::sequence::{self, parse_frame_range, StillCloth};
+use crate::hdr_out::{self, HdrArgs};
 use crate::load::{self, ClothArgs};
 use crate::video::OutputKind;
 use anyhow::{bail, Context, Result};
 use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
-use fibra_gl::frame::{bind_and_clear, new_target, FrameSize};
+use fibra_gl::frame::{bind_and_clear, new_target_as, FrameSize};
 use fibra_gl::yarn_block::max_real_fibers_per_ply;
 use fibra_gl::yarn_renderer::yarn_program;
-use fibra_gl::{Camera, CoreImages, Framing, Queries, RenderSettings, YarnRenderer};
+use fibra_gl::{Camera, ColorFormat, CoreImages, Framing, GlError, OffscreenTarget};
+use fibra_gl::{Queries, RenderSettings, YarnRenderer};
 use fibra_model::cloth::{Cloth, ClothOptions};
 use fibra_model::samples::SampleKind;
 use glam::Vec3;
@@ -26,9 +29,12 @@ pub struct Args {
     /// sequence of frames: a folder, a quoted glob ('anim/frame_*.bcc') or a printf pattern
     /// (anim/frame_%04d.bcc); OBJ frames drive a knit of the first.
     pub model: Option<PathBuf>,
-    /// The PNG to write; for a sequence a PNG pattern (`out/%04d.png`), a `.gif` or an `.mp4`.
+    /// The PNG to write, or an `.exr` of the linear radiance; for a sequence a PNG pattern
+    /// (`out/%04d.png`), a `.gif` or an `.mp4`.
     #[arg(short, long)]
     pub output: PathBuf,
+    #[command(flatten)]
+    pub hdr: HdrArgs,
     #[command(flatten)]
     pub cloth: ClothArgs,
     #[command(flatten)]
@@ -326,6 +332,28 @@ pub fn render_rgba(
     colors: &[[f32; 3]],
     frames: u32,
 ) -> Result<(Vec<u8>, FrameStats)> {
+    let read = |t: &OffscreenTarget| t.read_rgba8();
+    render_with(
+        up,
+        cloth,
+        view,
+        colors,
+        frames,
+        ColorFormat::Srgb8Alpha8,
+        read,
+    )
+}
+
+/// Like [`render_rgba`] into a target of `format`, read back by `read` (floats for HDR).
+pub fn render_with<T>(
+    up: u8,
+    cloth: &Cloth,
+    view: &ViewArgs,
+    colors: &[[f32; 3]],
+    frames: u32,
+    format: ColorFormat,
+    read: impl FnOnce(&OffscreenTarget) -> Result<T, GlError>,
+) -> Result<(T, FrameStats)> {
     view.validate()?;
     let ctx = fibra_headless::HeadlessContext::new()?;
     let gl = ctx.gl_arc();
@@ -347,13 +375,14 @@ pub fn render_rgba(
     };
     let renderer = YarnRenderer::new(&gl, cloth, core_img, colors, yarn_program(&gl, None)?)?;
     let camera = view.camera(up, cloth);
-    let target = new_target(
+    let target = new_target_as(
         &gl,
         FrameSize {
             width: view.width,
             height: view.height,
             msaa: view.msaa,
         },
+        format,
     )?;
     let settings = view.settings();
     let mut queries = Queries::new(&gl)?;
@@ -372,7 +401,7 @@ pub fn render_rgba(
         last = Some(r);
     }
     target.resolve();
-    let rgba = target.read_rgba8()?;
+    let rgba = read(&target)?;
     let r = last.context("no frame rendered")?;
     // The first frame includes llvmpipe's shader compilation; later frames are the steady state.
     let steady = if times.len() > 1 {
@@ -399,7 +428,18 @@ pub fn render_rgba(
 
 pub fn run(a: Args) -> Result<()> {
     a.view.validate()?;
-    let kind = OutputKind::of(&a.output)?;
+    a.hdr.validate(&a.output)?;
+    let exr = hdr_out::is_exr(&a.output);
+    let kind = match exr {
+        true => OutputKind::Png,
+        false => OutputKind::of(&a.output)?,
+    };
+    let still_only = |what: &str| -> Result<()> {
+        if exr || !a.hdr.is_default() {
+            bail!("EXR output, --tonemap and --exposure are for a still image, not {what}");
+        }
+        Ok(())
+    };
     let motion = a.camera.motion()?;
     let range = a
         .frame_range
@@ -409,6 +449,7 @@ pub fn run(a: Args) -> Result<()> {
         .map_err(|e| anyhow::anyhow!("--frame-range: {e}"))?;
     let anim_frames = a.frames.map(u64::from).or(motion.frames(a.fps));
     if let Some(mut m) = animate::motion(a.model.as_deref(), &a.cloth, &a.anim, anim_frames)? {
+        still_only("an animation")?;
         let colors = a.view.colors_or(m.colors.take())?;
         let seq = sequence::Sequence {
             up: m.up,
@@ -423,6 +464,7 @@ pub fn run(a: Args) -> Result<()> {
         return sequence::render(seq, &a.output);
     }
     if motion != CameraMotion::Fixed || kind != OutputKind::Png || a.frame_range.is_some() {
+        still_only("a sequence")?;
         let (up, cloth, own) = cloth_of(a.model.as_deref(), &a.cloth)?;
         let colors = a.view.colors_or(own)?;
         let mut frames = StillCloth(Some(cloth.clone()));
@@ -439,15 +481,26 @@ pub fn run(a: Args) -> Result<()> {
         return sequence::render(seq, &a.output);
     }
     let frames = a.frames.unwrap_or(1);
-    crate::disk::check_fits(
-        &a.output,
-        kind.estimate_bytes(a.view.width, a.view.height, 1),
-        "one PNG",
-    )?;
+    // An EXR holds 16 bytes a pixel before its (lossless) compression.
+    let bytes = match exr {
+        true => u64::from(a.view.width) * u64::from(a.view.height) * 16 + 64 * 1024,
+        false => kind.estimate_bytes(a.view.width, a.view.height, 1),
+    };
+    crate::disk::check_fits(&a.output, bytes, if exr { "one EXR" } else { "one PNG" })?;
     let (up, cloth, own) = cloth_of(a.model.as_deref(), &a.cloth)?;
     let colors = a.view.colors_or(own)?;
-    let (rgba, st) = render_rgba(up, &cloth, &a.view, &colors, frames)?;
-    fibra_gl::write_png(&a.output, a.view.width, a.view.height, &rgba)?;
+    let (w, h) = (a.view.width, a.view.height);
+    let st = if a.hdr.wants_float(&a.output) {
+        let read = |t: &OffscreenTarget| t.read_rgba32f();
+        let f32s = ColorFormat::Rgba32F;
+        let (linear, st) = render_with(up, &cloth, &a.view, &colors, frames, f32s, read)?;
+        hdr_out::write_still(&a.output, w, h, &linear, &a.hdr)?;
+        st
+    } else {
+        let (rgba, st) = render_rgba(up, &cloth, &a.view, &colors, frames)?;
+        fibra_gl::write_png(&a.output, w, h, &rgba)?;
+        st
+    };
     if a.stats {
         eprintln!(
             "patches {} of {} drawn | fiber segments generated {} ({} ribbon triangles, GL_PRIMITIVES_GENERATED) | GPU time {:.1} ms | frame {:.1} ms wall ({} frames, first {:.1} ms) | GPU memory {:.2} MB | {}",
