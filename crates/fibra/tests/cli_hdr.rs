@@ -1,4 +1,4 @@
-//! `fibra render` HDR output: the linear EXR (read back with the
+//! `fibra render` / `fibra reference --exact` HDR output: the linear EXR (read back with the
 //! `exr` crate) against the PNG of the same render, exposure, tone curves, and bad options.
 #![allow(clippy::unwrap_used)]
 
@@ -111,6 +111,11 @@ fn render_exr_is_the_linear_png_and_exposure_doubles_it() {
 }
 
 #[test]
+fn reference_exact_shares_the_hdr_outputs() {
+    check_exr_against_png(&["reference", "--exact"]);
+}
+
+#[test]
 fn tone_curves_change_the_png_as_the_formula_says() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -159,7 +164,7 @@ fn tone_curves_change_the_png_as_the_formula_says() {
 fn bad_hdr_options_are_one_line_errors_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let cases: [(&[&str], &[&str]); 7] = [
+    let cases: [(&[&str], &[&str]); 8] = [
         (
             &["render", "-o", "a.png", "--tonemap", "reinhard"],
             &["reinhard"],
@@ -193,6 +198,7 @@ fn bad_hdr_options_are_one_line_errors_and_write_nothing() {
             ],
             &["--tonemap"],
         ),
+        (&["reference", "-o", "a.exr"], &["--exact"]),
     ];
     for (args, names) in cases {
         let mut all = args.to_vec();

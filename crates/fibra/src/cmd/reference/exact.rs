@@ -6,8 +6,8 @@ use super::lines::{sweep, SweepStats};
 use crate::cmd::render::ViewArgs;
 use anyhow::Result;
 use fibra_gl::fiber_lines::{lines_program, FiberLines};
-use fibra_gl::frame::{bind_and_clear, new_target, FrameSize};
-use fibra_gl::Camera;
+use fibra_gl::frame::{bind_and_clear, new_target_as, FrameSize};
+use fibra_gl::{Camera, ColorFormat, GlError, OffscreenTarget};
 use fibra_model::cloth::Cloth;
 
 /// Vertices per uploaded batch: 4 Mi × 40 bytes = 160 MiB of vertex buffer at most.
@@ -20,6 +20,19 @@ pub fn render_exact(
     view: &ViewArgs,
     colors: &[[f32; 3]],
 ) -> Result<(Vec<u8>, SweepStats)> {
+    let read = |t: &OffscreenTarget| t.read_rgba8();
+    render_exact_as(cloth, camera, view, colors, ColorFormat::Srgb8Alpha8, read)
+}
+
+/// Like [`render_exact`] into a target of `format`, read back by `read` (floats for HDR).
+pub fn render_exact_as<T>(
+    cloth: &Cloth,
+    camera: &Camera,
+    view: &ViewArgs,
+    colors: &[[f32; 3]],
+    format: ColorFormat,
+    read: impl FnOnce(&OffscreenTarget) -> Result<T, GlError>,
+) -> Result<(T, SweepStats)> {
     view.validate()?;
     let ctx = fibra_headless::HeadlessContext::new()?;
     let gl = ctx.gl_arc();
@@ -29,7 +42,7 @@ pub fn render_exact(
         height: view.height,
         msaa: view.msaa,
     };
-    let target = new_target(&gl, size)?;
+    let target = new_target_as(&gl, size, format)?;
     bind_and_clear(&target);
     let settings = view.settings();
     // Shadows: every fiber into the light's map first, then the frame (two sweeps).
@@ -45,6 +58,6 @@ pub fn render_exact(
     pass.begin(camera, view.width, view.height, &settings, shadow.as_ref())?;
     let stats = sweep(cloth, BATCH_VERTICES, |batch| Ok(pass.draw(batch)?))?;
     target.resolve();
-    let rgba = target.read_rgba8()?;
-    Ok((rgba, stats))
+    let image = read(&target)?;
+    Ok((image, stats))
 }

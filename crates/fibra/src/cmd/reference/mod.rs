@@ -13,9 +13,10 @@ pub mod lines;
 pub mod path;
 
 use crate::cmd::render::{cloth_of, ViewArgs};
+use crate::hdr_out::{self, HdrArgs};
 use crate::load::ClothArgs;
 use anyhow::{bail, Result};
-use fibra_gl::Camera;
+use fibra_gl::{Camera, ColorFormat, OffscreenTarget};
 use fibra_model::cloth::Cloth;
 use path::{Bsdf, Variant};
 use std::path::{Path, PathBuf};
@@ -25,9 +26,12 @@ use std::time::Instant;
 pub struct Args {
     /// The yarn-level model (.bcc or text curves); default: the built-in knit sample.
     pub model: Option<PathBuf>,
-    /// The PNG to write.
+    /// The PNG to write (with `--exact` also an `.exr` of the linear radiance).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Tone curve and exposure (with `--exact` only).
+    #[command(flatten)]
+    pub hdr: HdrArgs,
     #[command(flatten)]
     pub cloth: ClothArgs,
     #[command(flatten)]
@@ -62,10 +66,14 @@ pub fn camera_of(up: u8, cloth: &Cloth, view: &ViewArgs) -> Camera {
 
 fn check_output(a: &Args) -> Result<()> {
     a.view.validate()?;
-    let png = a
-        .output
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    a.hdr.validate(&a.output)?;
+    if a.hdr.wants_float(&a.output) && !a.exact {
+        bail!("EXR output, --tonemap and --exposure need --exact (the path tracer writes a PNG)");
+    }
+    let png = hdr_out::is_exr(&a.output)
+        || a.output
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     if !png && !a.scene_only {
         bail!("the output must be a .png file: {}", a.output.display());
     }
@@ -82,8 +90,19 @@ pub fn run(a: Args) -> Result<()> {
     let camera = camera_of(up, &cloth, &a.view);
     let start = Instant::now();
     if a.exact {
-        let (rgba, st) = exact::render_exact(&cloth, &camera, &a.view, &colors)?;
-        fibra_gl::write_png(&a.output, a.view.width, a.view.height, &rgba)?;
+        let (w, h) = (a.view.width, a.view.height);
+        let st = if a.hdr.wants_float(&a.output) {
+            let read = |t: &OffscreenTarget| t.read_rgba32f();
+            let f32s = ColorFormat::Rgba32F;
+            let (linear, st) =
+                exact::render_exact_as(&cloth, &camera, &a.view, &colors, f32s, read)?;
+            hdr_out::write_still(&a.output, w, h, &linear, &a.hdr)?;
+            st
+        } else {
+            let (rgba, st) = exact::render_exact(&cloth, &camera, &a.view, &colors)?;
+            fibra_gl::write_png(&a.output, w, h, &rgba)?;
+            st
+        };
         eprintln!(
             "wrote {} (exact reference: {} polylines, {} fiber segments, {:.2} s)",
             a.output.display(),
