@@ -135,13 +135,17 @@ fn tone_curves_change_the_png_as_the_formula_says() {
             "--tonemap {curve} --exposure {ev}: only {diff:.3}/255 from none"
         );
     }
-    // The float path with the defaults spelled out is the plain PNG.
-    render(d, &["render"], &["-o", "n2.png", "--tonemap", "none"]);
-    let diff = mean_rgb_diff(&png(&d.join("n2.png")), &png(&d.join("none.png")));
-    assert!(diff <= 1.0, "--tonemap none vs default: {diff:.3}/255");
+    // --tonemap none with exposure: the float path's PNG is the EXR × 2, clamped and encoded.
+    render(
+        d,
+        &["render"],
+        &["-o", "n1.png", "--tonemap", "none", "--exposure", "1"],
+    );
+    let (_, _, lin) = exr(&d.join("lin.exr"));
+    let diff = mean_rgb_diff(&png(&d.join("n1.png")), &encode(&lin, |c| 2.0 * c));
+    assert!(diff <= 0.5, "none +1 EV vs 2×EXR: {diff:.3}/255");
     // ACES PNG = the fitted curve applied to the linear EXR, here.
     render(d, &["render"], &["-o", "aces.png", "--tonemap", "aces"]);
-    let (_, _, lin) = exr(&d.join("lin.exr"));
     let diff = mean_rgb_diff(&png(&d.join("aces.png")), &encode(&lin, aces));
     assert!(
         diff <= 0.5,
