@@ -77,6 +77,12 @@ fn check_exr_against_png(cmd: &[&str]) {
     render(d, cmd, &["-o", "a.png"]);
     render(d, cmd, &["-o", "a.exr"]);
     render(d, cmd, &["-o", "b.exr", "--exposure", "1"]);
+    render(d, cmd, &["-o", "a2.exr"]);
+    let bytes = |name: &str| std::fs::read(d.join(name)).unwrap();
+    assert!(
+        bytes("a.exr") == bytes("a2.exr"),
+        "{cmd:?}: the same render, other EXR bytes"
+    );
     let (w, h, a) = exr(&d.join("a.exr"));
     assert_eq!((w, h), (64, 48), "EXR size");
     let png_none = png(&d.join("a.png"));
