@@ -5,24 +5,12 @@
 
 mod common;
 
-use common::{assert_one_line_error, entries, ok_in, run_in};
+use common::{
+    assert_one_line_error, entries, ok_in, render_tiny as render, run_in, sample_knit,
+    tiny_png as png, TINY_VIEW as VIEW,
+};
 use fibra_io::bcc::{read_bcc, write_bcc};
 use std::path::Path;
-
-const VIEW: [&str; 6] = ["--width", "64", "--height", "48", "--msaa", "1"];
-
-fn render(dir: &Path, extra: &[&str]) -> String {
-    let mut args = vec!["render"];
-    args.extend_from_slice(&VIEW);
-    args.extend_from_slice(extra);
-    ok_in(dir, &args).1
-}
-
-fn png(path: &Path) -> Vec<u8> {
-    let (w, h, rgba) = fibra_gl::read_png(path).unwrap();
-    assert_eq!((w, h), (64, 48), "{}", path.display());
-    rgba
-}
 
 fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
     fibra_gl::mean_abs_diff(a, b)
@@ -127,19 +115,7 @@ const FIXED: [&str; 6] = [
 fn bcc_sequences_render_each_frame_as_its_file() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok_in(
-        d,
-        &[
-            "sample",
-            "knit",
-            "--columns",
-            "4",
-            "--rows",
-            "3",
-            "-o",
-            "base.bcc",
-        ],
-    );
+    sample_knit(d, "base.bcc", 4, 3);
     std::fs::create_dir(d.join("anim")).unwrap();
     for k in 0..3 {
         shifted(
@@ -201,19 +177,7 @@ fn bcc_sequences_render_each_frame_as_its_file() {
 fn frames_whose_counts_differ_are_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok_in(
-        d,
-        &[
-            "sample",
-            "knit",
-            "--columns",
-            "4",
-            "--rows",
-            "3",
-            "-o",
-            "base.bcc",
-        ],
-    );
+    sample_knit(d, "base.bcc", 4, 3);
     std::fs::create_dir(d.join("a")).unwrap();
     std::fs::create_dir(d.join("b")).unwrap();
     let base = d.join("base.bcc");
@@ -333,19 +297,7 @@ fn obj_body(path: &Path) -> String {
 fn generate_writes_a_file_per_frame() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok_in(
-        d,
-        &[
-            "sample",
-            "knit",
-            "--columns",
-            "4",
-            "--rows",
-            "3",
-            "-o",
-            "base.bcc",
-        ],
-    );
+    sample_knit(d, "base.bcc", 4, 3);
     std::fs::create_dir(d.join("anim")).unwrap();
     std::fs::create_dir(d.join("out")).unwrap();
     for k in 0..3 {

@@ -13,7 +13,7 @@
 
 mod common;
 
-use common::ok_in;
+use common::{ok_in, sample_knit};
 
 /// The most the real-time picture may differ from the exact one, relative, in mean luminance
 /// and in covered fraction.
@@ -31,19 +31,7 @@ fn stats(dir: &std::path::Path, reference: &str, test: &str) -> [f64; 5] {
 fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_at_every_distance() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok_in(
-        d,
-        &[
-            "sample",
-            "knit",
-            "--columns",
-            "4",
-            "--rows",
-            "3",
-            "-o",
-            "k.bcc",
-        ],
-    );
+    sample_knit(d, "k.bcc", 4, 3);
     let mut failures = Vec::new();
     for zoom in ["0.5", "1", "2", "4"] {
         let mut rt = vec!["render", "k.bcc", "-o", "rt.png", "--zoom", zoom];

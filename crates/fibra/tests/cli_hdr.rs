@@ -4,25 +4,11 @@
 
 mod common;
 
-use common::{assert_one_line_error, entries, ok_in, run_in};
+use common::{
+    assert_one_line_error, entries, run_in, run_tiny as render, tiny_png as png, TINY_VIEW as VIEW,
+};
 use fibra_gl::frame::srgb8_from_linear;
 use std::path::Path;
-
-/// A tiny view of the built-in knit sample.
-const VIEW: [&str; 6] = ["--width", "64", "--height", "48", "--msaa", "1"];
-
-fn render(dir: &Path, cmd: &[&str], extra: &[&str]) {
-    let mut args = cmd.to_vec();
-    args.extend_from_slice(&VIEW);
-    args.extend_from_slice(extra);
-    ok_in(dir, &args);
-}
-
-fn png(path: &Path) -> Vec<u8> {
-    let (w, h, rgba) = fibra_gl::read_png(path).unwrap();
-    assert_eq!((w, h), (64, 48), "{}", path.display());
-    rgba
-}
 
 /// The first RGBA layer of an EXR as floats, top row first, and its size.
 fn exr(path: &Path) -> (usize, usize, Vec<f32>) {

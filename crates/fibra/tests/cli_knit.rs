@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 mod common;
-use common::{assert_one_line_error, entries, ok_in, run_in};
+use common::{assert_one_line_error, entries, ok_in, render_tiny, run_in, run_tiny};
 use std::path::Path;
 
 /// A 6 × 4 cm quad (two triangles, UVs in metres) as OBJ, in `dir`; `dz` lifts its corner.
@@ -155,58 +155,18 @@ fn colours_beside_the_model_are_read_by_render() {
             .unwrap()
     };
     assert!(n(&ci) > 2 * n(&info), "{ci}");
-    ok_in(
-        dir,
-        &[
-            "render",
-            "s.bcc",
-            "--colors",
-            "s.colors.txt",
-            "-o",
-            "s.png",
-            "--width",
-            "64",
-            "--height",
-            "48",
-            "--msaa",
-            "1",
-        ],
-    );
+    render_tiny(dir, &["s.bcc", "--colors", "s.colors.txt", "-o", "s.png"]);
     // The mesh straight into render, its knit colours used.
-    ok_in(
+    render_tiny(
         dir,
-        &[
-            "render",
-            "quad.obj",
-            "--knit-colors",
-            "stripes",
-            "-o",
-            "q.png",
-            "--width",
-            "64",
-            "--height",
-            "48",
-            "--msaa",
-            "1",
-        ],
+        &["quad.obj", "--knit-colors", "stripes", "-o", "q.png"],
     );
     assert!(dir.join("q.png").is_file());
     // And into the exact reference.
-    ok_in(
+    run_tiny(
         dir,
-        &[
-            "reference",
-            "--exact",
-            "quad.obj",
-            "-o",
-            "r.png",
-            "--width",
-            "64",
-            "--height",
-            "48",
-            "--msaa",
-            "1",
-        ],
+        &["reference", "--exact", "quad.obj", "-o", "r.png"],
+        &[],
     );
     assert!(dir.join("r.png").is_file());
 }

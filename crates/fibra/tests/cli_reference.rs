@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{ok_in, run_in, texts};
+use common::{ok_in, run_in, sample_knit, texts};
 use fibra_testdata::in_ci;
 use std::path::Path;
 use std::time::Instant;
@@ -43,19 +43,7 @@ fn has_mitsuba() -> bool {
 
 /// A 2×2 knit swatch model in `dir`.
 fn tiny_model(dir: &Path) {
-    ok_in(
-        dir,
-        &[
-            "sample",
-            "knit",
-            "--columns",
-            "2",
-            "--rows",
-            "2",
-            "-o",
-            "tiny.bcc",
-        ],
-    );
+    sample_knit(dir, "tiny.bcc", 2, 2);
 }
 
 fn flip(dir: &Path, a: &str, b: &str) -> f64 {

@@ -6,26 +6,13 @@
 
 mod common;
 
-use common::{assert_one_line_error, entries, fibra, ok_in, run_in, texts};
+use common::{
+    assert_one_line_error, entries, fibra, ok_in, render_tiny as render, run_in, texts,
+    tiny_png as png, TINY_VIEW as VIEW,
+};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// A tiny view: every sequence test renders the built-in knit sample at this size.
-const VIEW: [&str; 6] = ["--width", "64", "--height", "48", "--msaa", "1"];
-
-fn render(dir: &Path, extra: &[&str]) -> String {
-    let mut args = vec!["render"];
-    args.extend_from_slice(&VIEW);
-    args.extend_from_slice(extra);
-    ok_in(dir, &args).1
-}
-
-fn png(path: &Path) -> Vec<u8> {
-    let (w, h, rgba) = fibra_gl::read_png(path).unwrap();
-    assert_eq!((w, h), (64, 48), "{}", path.display());
-    rgba
-}
 
 /// Mean |Δ| over the RGB channels, in 1/255 units.
 fn mean_rgb_diff(a: &[u8], b: &[u8]) -> f64 {

@@ -226,6 +226,38 @@ pub fn file_counts(path: &Path) -> Vec<u64> {
     }
 }
 
+/// The tiny view the sequence, animation and HDR tests render at (64 × 48, no MSAA).
+pub const TINY_VIEW: [&str; 6] = ["--width", "64", "--height", "48", "--msaa", "1"];
+
+/// `fibra CMD… TINY_VIEW… EXTRA…` in `dir`, required to succeed; returns its stderr.
+pub fn run_tiny(dir: &Path, cmd: &[&str], extra: &[&str]) -> String {
+    let mut args = cmd.to_vec();
+    args.extend_from_slice(&TINY_VIEW);
+    args.extend_from_slice(extra);
+    ok_in(dir, &args).1
+}
+
+/// `fibra render TINY_VIEW… EXTRA…` in `dir`; returns its stderr.
+pub fn render_tiny(dir: &Path, extra: &[&str]) -> String {
+    run_tiny(dir, &["render"], extra)
+}
+
+/// A PNG rendered at [`TINY_VIEW`]'s size, as RGBA.
+pub fn tiny_png(path: &Path) -> Vec<u8> {
+    let (w, h, rgba) = fibra_gl::read_png(path).unwrap();
+    assert_eq!((w, h), (64, 48), "{}", path.display());
+    rgba
+}
+
+/// `fibra sample knit --columns C --rows R -o NAME` in `dir`.
+pub fn sample_knit(dir: &Path, name: &str, columns: u32, rows: u32) {
+    let (c, r) = (columns.to_string(), rows.to_string());
+    ok_in(
+        dir,
+        &["sample", "knit", "--columns", &c, "--rows", &r, "-o", name],
+    );
+}
+
 /// The built-in knit sample written into `dir`; returns its path.
 pub fn knit_sample(dir: &Path) -> PathBuf {
     ok_in(dir, &["sample", "knit", "-o", "knit.bcc"]);
