@@ -357,7 +357,7 @@ impl ClothFrames for Files {
     }
     fn cloth(&mut self, i: u64) -> Result<Option<Cloth>> {
         let path = &self.paths[i as usize];
-        let (m, _) = load::model(path, &self.args)?;
+        let m = load::model(path, &self.args)?.file;
         same_topology(&self.first, &m, i, path)?;
         self.build.cloth(&m, i).map(Some)
     }
@@ -401,7 +401,6 @@ pub fn motion(
     anim: &AnimArgs,
     frames: Option<u64>,
 ) -> Result<Option<Motion>> {
-    let path = model;
     let seq = match model {
         Some(p) => sequence_files(p)?,
         None => None,
@@ -418,7 +417,7 @@ pub fn motion(
             );
         }
         if is_mesh(&paths[0]) {
-            let (mesh, knit) = args.knit.knit(&paths[0], args.yarn_radius)?;
+            let (mesh, knit, _) = args.knit.knit(&paths[0], args.yarn_radius)?;
             let l = load::cloth(&paths[0], args)?;
             let colors = l.colors.or_else(|| {
                 (knit.options.coloring != fibra_knit::Coloring::None).then(|| knit_colors(&knit))
@@ -458,12 +457,12 @@ pub fn motion(
     if !(1..=100_000).contains(&frames) {
         bail!("--frames must be 1..=100000, got {frames}");
     }
-    let (model, colors) = match model {
+    let (model, colors, knit_radius) = match model {
         Some(p) => {
-            let (m, c) = load::model(p, args)?;
-            (m, c)
+            let m = load::model(p, args)?;
+            (m.file, m.colors, m.knit.map(|k| k.yarn_radius))
         }
-        None => (sample_file(SampleKind::Knit, None, None), None),
+        None => (sample_file(SampleKind::Knit, None, None), None, None),
     };
     let deform = Deformation::new(anim, kind, &model, frames)?;
     let mut deformed = Deformed {
@@ -480,15 +479,6 @@ pub fn motion(
         frames,
     };
     // Frame 0 with the model's own radius (given, knitted or estimated on the rest pose).
-    let knit_radius = path
-        .is_some_and(is_mesh)
-        .then(|| {
-            args.knit
-                .options(args.yarn_radius)
-                .ok()
-                .map(|o| o.radius() as f32)
-        })
-        .flatten();
     deformed.build.opts.yarn_radius = args.yarn_radius.or(knit_radius);
     let rest = deformed.build.cloth(&deformed.model, 0)?;
     deformed.build.opts.yarn_radius = Some(rest.yarn_radius);

@@ -7,7 +7,7 @@ use fibra_io::bcc::{BccFile, RawCurve};
 use fibra_knit::pattern::Pattern;
 use fibra_knit::project::{project, Projection};
 use fibra_knit::surfaces::BuiltIn;
-use fibra_knit::{Coloring, Knit, KnitOptions};
+use fibra_knit::{Coloring, Knit, KnitOptions, PanelSpace};
 use fibra_model::mesh::TriMesh;
 use std::path::Path;
 
@@ -199,16 +199,21 @@ impl KnitArgs {
         Ok(mesh)
     }
 
-    /// Knit the mesh named by `path`; warnings go to stderr.
-    pub fn knit(&self, path: &Path, yarn_radius: Option<f32>) -> Result<(TriMesh, Knit)> {
+    /// Knit the mesh named by `path`; warnings go to stderr. Also each panel's stitch space,
+    /// which measuring the knit needs (`fibra knit --report`).
+    pub fn knit(
+        &self,
+        path: &Path,
+        yarn_radius: Option<f32>,
+    ) -> Result<(TriMesh, Knit, Vec<PanelSpace>)> {
         let mesh = self.mesh(path)?;
         let opts = self.options(yarn_radius)?;
-        let knit = fibra_knit::knit(&mesh, &opts)
+        let (knit, spaces) = fibra_knit::knit_with_spaces(&mesh, &opts)
             .map_err(|e| anyhow::anyhow!("cannot knit the mesh: {e}: {}", path.display()))?;
         for w in &knit.warnings {
             eprintln!("warning: {w}: {}", path.display());
         }
-        Ok((mesh, knit))
+        Ok((mesh, knit, spaces))
     }
 
     /// A knit as a yarn-level model (uniform Catmull-Rom curves, the mesh's up axis).

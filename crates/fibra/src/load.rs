@@ -86,21 +86,32 @@ pub fn yarn(args: &YarnArgs) -> Result<YarnParams> {
     Ok(p)
 }
 
-/// Read a model file: a yarn-level model, or a garment mesh knitted on load (with the knit's
-/// yarn colours).
-pub fn model(path: &Path, args: &ClothArgs) -> Result<(BccFile, ModelColors)> {
-    model_and_knit(path, args).map(|(m, c, _)| (m, c))
+/// A model file as read, or a garment mesh as knitted on load.
+pub struct ModelFile {
+    pub file: BccFile,
+    /// Per-curve colours the model carries (a knit with `--knit-colors`).
+    pub colors: ModelColors,
+    /// What the knitter made, for a mesh.
+    pub knit: Option<KnitInfo>,
 }
 
-/// [`model`], and a description of the knit when the model was knitted from a mesh.
-pub fn model_and_knit(
-    path: &Path,
-    args: &ClothArgs,
-) -> Result<(BccFile, ModelColors, Option<String>)> {
+/// A knitted mesh's description (for `fibra info`) and its yarn radius (the gauge's, or the
+/// one given), which the cloth takes instead of estimating one.
+pub struct KnitInfo {
+    pub about: String,
+    pub yarn_radius: f32,
+}
+
+/// Read a model file: a yarn-level model, or a garment mesh knitted on load.
+pub fn model(path: &Path, args: &ClothArgs) -> Result<ModelFile> {
     if !is_mesh(path) {
-        return Ok((fibra_io::read_model(path).map_err(io)?, None, None));
+        return Ok(ModelFile {
+            file: fibra_io::read_model(path).map_err(io)?,
+            colors: None,
+            knit: None,
+        });
     }
-    let (mesh, knit) = args.knit.knit(path, args.yarn_radius)?;
+    let (mesh, knit, _) = args.knit.knit(path, args.yarn_radius)?;
     let curves = knit.yarns.iter().map(|y| y.points.clone()).collect();
     let colors = (knit.options.coloring != fibra_knit::Coloring::None).then(|| knit_colors(&knit));
     let o = &knit.options;
@@ -117,7 +128,14 @@ pub fn model_and_knit(
         o.row_height,
         knit.yarn_radius
     );
-    Ok((args.knit.model_of(&knit, curves), colors, Some(about)))
+    Ok(ModelFile {
+        file: args.knit.model_of(&knit, curves),
+        colors,
+        knit: Some(KnitInfo {
+            about,
+            yarn_radius: knit.yarn_radius as f32,
+        }),
+    })
 }
 
 /// What a command loads: the model, its cloth, and per-curve colours when the model carries
@@ -127,7 +145,7 @@ pub struct Loaded {
     pub cloth: Cloth,
     pub colors: ModelColors,
     /// What the knitter made, for a mesh.
-    pub knit: Option<String>,
+    pub knit: Option<KnitInfo>,
 }
 
 /// Curves of a model in the form the cloth builder takes.
@@ -166,14 +184,16 @@ pub fn cloth(path: &Path, args: &ClothArgs) -> Result<Loaded> {
             bail!("--yarn-radius must be a positive number, got {r}");
         }
     }
-    let (m, colors, knit) = model_and_knit(path, args)?;
+    let ModelFile {
+        file: m,
+        colors,
+        knit,
+    } = model(path, args)?;
     check_extent(&m, path)?;
     let params = yarn(&args.yarn)?;
-    // A knit knows its yarn radius: the gauge's (or the one given).
-    let knitted = is_mesh(path).then(|| estimate_knit_radius(args));
     let opts = ClothOptions {
         seed: args.yarn.seed,
-        yarn_radius: args.yarn_radius.or(knitted.flatten()),
+        yarn_radius: args.yarn_radius.or(knit.as_ref().map(|k| k.yarn_radius)),
         parameterization: args.parameterization_for(m.curve_type),
     };
     let cloth = Cloth::new(&raw_curves(&m), params, &opts)
@@ -187,12 +207,4 @@ pub fn cloth(path: &Path, args: &ClothArgs) -> Result<Loaded> {
         colors,
         knit,
     })
-}
-
-/// The yarn radius a knit at these options has (the gauge's), as the cloth takes it.
-fn estimate_knit_radius(args: &ClothArgs) -> Option<f32> {
-    args.knit
-        .options(args.yarn_radius)
-        .ok()
-        .map(|o| o.radius() as f32)
 }

@@ -86,7 +86,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     println!("model            {}", a.model.display());
     if let Some(k) = knit {
-        println!("{k}");
+        println!("{}", k.about);
     }
     println!("file info        {:?}", m.info_text());
     println!("curve type       {kind}");

@@ -48,7 +48,7 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     let start = Instant::now();
-    let (mesh, knit) = a.knit.knit(&a.mesh, a.yarn_radius)?;
+    let (mesh, knit, spaces) = a.knit.knit(&a.mesh, a.yarn_radius)?;
     let knit_s = start.elapsed().as_secs_f64();
     let curves = match &a.deformed {
         Some(d) => {
@@ -104,19 +104,22 @@ pub fn run(a: Args) -> Result<()> {
         );
     }
     if a.report {
-        report(&mesh, &knit)?;
+        report(&mesh, &knit, &spaces);
     }
     Ok(())
 }
 
 /// The knit's measurements, on stdout.
-fn report(mesh: &fibra_model::mesh::TriMesh, knit: &fibra_knit::Knit) -> Result<()> {
-    let (_, spaces) = fibra_knit::knit_with_spaces(mesh, &knit.options)?;
+fn report(
+    mesh: &fibra_model::mesh::TriMesh,
+    knit: &fibra_knit::Knit,
+    spaces: &[fibra_knit::PanelSpace],
+) {
     let contact = checks::contact_distances(knit);
     println!("closest other yarn (yarn radii)   {contact}");
     let surf = checks::surface_distances(mesh, knit);
     println!("distance to the mesh (yarn radii) {surf}");
-    let (ws, hs) = checks::gauge(mesh, knit, &spaces, 0.10);
+    let (ws, hs) = checks::gauge(mesh, knit, spaces, 0.10);
     let frac = |v: &[f64], want: f64| {
         v.iter()
             .filter(|&&x| (x / want - 1.0).abs() <= 0.10)
@@ -129,7 +132,7 @@ fn report(mesh: &fibra_model::mesh::TriMesh, knit: &fibra_knit::Knit) -> Result<
         100.0 * frac(&ws, knit.options.stitch_width),
         100.0 * frac(&hs, knit.options.row_height)
     );
-    let cov = checks::centroid_distances(mesh, knit, &spaces);
+    let cov = checks::centroid_distances(mesh, knit, spaces);
     let w = knit.options.stitch_width;
     let far = cov.iter().filter(|&&d| d > w).count();
     println!(
@@ -152,5 +155,4 @@ fn report(mesh: &fibra_model::mesh::TriMesh, knit: &fibra_knit::Knit) -> Result<
             }
         );
     }
-    Ok(())
 }

@@ -51,22 +51,28 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+/// The model, the colours it carries and, for a knitted mesh, its yarn radius.
 fn model(
     path: Option<&std::path::Path>,
     cloth: &ClothArgs,
-) -> Result<(Model, crate::cmd::render::ModelColors)> {
+) -> Result<(Model, crate::cmd::render::ModelColors, Option<f32>)> {
     Ok(match path {
         Some(p) if crate::knit_args::is_mesh(p) => {
-            let (m, colors) = load::model(p, cloth)?;
+            let m = load::model(p, cloth)?;
             let model = Model {
                 name: format!("{} (knitted)", p.display()),
                 path: None,
-                up_dimension: m.up_dimension,
-                curves: m.curves.into_iter().map(|c| (c.closed, c.points)).collect(),
+                up_dimension: m.file.up_dimension,
+                curves: m
+                    .file
+                    .curves
+                    .into_iter()
+                    .map(|c| (c.closed, c.points))
+                    .collect(),
             };
-            (model, colors)
+            (model, m.colors, m.knit.map(|k| k.yarn_radius))
         }
-        Some(p) => (Model::load(p)?, None),
+        Some(p) => (Model::load(p)?, None, None),
         None => {
             let file = sample_file(SampleKind::Knit, None, None);
             let model = Model {
@@ -79,22 +85,15 @@ fn model(
                     .map(|c| (c.closed, c.points))
                     .collect(),
             };
-            (model, None)
+            (model, None, None)
         }
     })
 }
 
 pub fn run(a: Args) -> Result<()> {
     a.view.validate()?;
-    let (model, own) = model(a.model.as_deref(), &a.cloth)?;
+    let (model, own, knit_radius) = model(a.model.as_deref(), &a.cloth)?;
     let colors = a.view.colors_or(own)?;
-    // A knit's yarn radius is the gauge's.
-    let knit_radius = a
-        .model
-        .as_deref()
-        .filter(|p| crate::knit_args::is_mesh(p))
-        .and_then(|_| a.cloth.knit.options(a.cloth.yarn_radius).ok())
-        .map(|o| o.radius() as f32);
     let sets = a
         .sets
         .iter()
