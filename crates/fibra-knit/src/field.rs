@@ -50,11 +50,12 @@ pub enum Course {
 }
 
 /// Course and row directions and the target gradients `∇s = e_a / w`, `∇r = e_b / h` of
-/// one triangle (3D positions `p`, UVs `uv`), or `None` for a degenerate triangle.
+/// one triangle (3D positions `p`, UVs `uv`, courses at `angle` radians from UV u), or `None`
+/// for a degenerate triangle.
 fn target_gradients(
     p: [DVec3; 3],
     uv: [DVec2; 3],
-    course: Course,
+    angle: f64,
     w: f64,
     h: f64,
 ) -> Option<(DVec3, DVec3)> {
@@ -64,9 +65,6 @@ fn target_gradients(
         return None;
     }
     let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
-    let Course::Uv(angle) = course else {
-        return None;
-    };
     // J = [dp1 dp2]·[du1 du2]⁻¹: columns ∂p/∂u and ∂p/∂v.
     let pu = (dp1 * du2.y - dp2 * du1.y) / det;
     let pv = (dp2 * du1.x - dp1 * du2.x) / det;
@@ -184,8 +182,8 @@ fn cg(a: &Sparse, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> usize 
     max_iter
 }
 
-/// Stitch coordinates of the panel made of `tris` (mesh triangle indices), course angle
-/// `angle` (radians from UV u), stitch width `w` and row height `h` in model units.
+/// Stitch coordinates of the panel made of `tris` (mesh triangle indices), courses as
+/// `course` says, stitch width `w` and row height `h` in model units.
 /// `weld` is the welded position index of each mesh position ([`crate::panels::Panels::weld`]).
 pub fn stitch_field(
     mesh: &TriMesh,
@@ -195,13 +193,9 @@ pub fn stitch_field(
     w: f64,
     h: f64,
 ) -> StitchField {
-    let up_dir = match course {
-        Course::Up(up) => Some(up),
-        Course::Uv(_) => None,
-    };
-    let course = match course {
-        Course::Up(up) => Course::Uv(panel_up_angle(mesh, tris, up)),
-        c => c,
+    let (angle, up_dir) = match course {
+        Course::Uv(a) => (a, None),
+        Course::Up(up) => (panel_up_angle(mesh, tris, up), Some(up)),
     };
     // Panel-local vertices: one per point of the unwrap (a UV coordinate at a position).
     let mut local: HashMap<([u32; 2], u32), u32> = HashMap::new();
@@ -230,7 +224,7 @@ pub fn stitch_field(
         let p = ids.map(|i| pos_of[i as usize]);
         let uv = ids.map(|i| uv_of[i as usize]);
         let (Some((g, area)), Some((gs, gr))) =
-            (hat_gradients(p), target_gradients(p, uv, course, w, h))
+            (hat_gradients(p), target_gradients(p, uv, angle, w, h))
         else {
             continue;
         };
@@ -277,9 +271,6 @@ pub fn stitch_field(
         (area3 / area_uv).sqrt()
     } else {
         1.0
-    };
-    let Course::Uv(angle) = course else {
-        unreachable!("resolved above")
     };
     let (c, sn) = (angle.cos(), angle.sin());
     let mut s: Vec<f64> = uv_of

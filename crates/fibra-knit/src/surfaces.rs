@@ -48,13 +48,13 @@ impl BuiltIn {
     pub fn mesh(self, n: usize) -> TriMesh {
         let n = n.max(4);
         match self {
-            BuiltIn::Plane => grid(n, n, false, |u, v| {
+            BuiltIn::Plane => grid(n, n, (false, false), |u, v| {
                 ([0.2 * (u - 0.5), 0.2 * (v - 0.5), 0.0], [0.2 * u, 0.2 * v])
             }),
             BuiltIn::Cylinder => {
                 let (r, l) = (0.06, 0.3);
                 let rows = ((n as f64) * l / (TAU * r)).ceil() as usize;
-                grid(n, rows, true, |u, v| {
+                grid(n, rows, (true, false), |u, v| {
                     let a = TAU * u;
                     // u runs around, v along: facing out (u × v along the outward normal).
                     (
@@ -66,7 +66,7 @@ impl BuiltIn {
             BuiltIn::Sphere => {
                 let r = 0.12;
                 let lat0 = 70f64.to_radians();
-                grid(n, n / 2, true, |u, v| {
+                grid(n, n / 2, (true, false), |u, v| {
                     let (lon, lat) = (TAU * u, -lat0 + 2.0 * lat0 * v);
                     (
                         [
@@ -81,7 +81,7 @@ impl BuiltIn {
             BuiltIn::Torus => {
                 let (big, small) = (0.15, 0.05);
                 let m = ((n as f64) * small / big).ceil().max(4.0) as usize;
-                grid_torus(n, m, |u, v| {
+                grid(n, m, (true, true), |u, v| {
                     let (a, b) = (TAU * u, TAU * v);
                     let ring = big + small * b.cos();
                     (
@@ -94,56 +94,28 @@ impl BuiltIn {
     }
 }
 
-/// A (nu × nv)-quad grid over `f(u, v) → (position, uv)`, u and v in [0, 1]. With `wrap_u`,
-/// the last column's positions are the first's (one position, two UVs: a seam).
+/// A (nu × nv)-quad grid over `f(u, v) → (position, uv)`, u and v in [0, 1]. With `wrap_u`
+/// (`wrap_v`), the last column's (row's) positions are the first's: one position, two UVs, a
+/// seam.
 fn grid(
     nu: usize,
     nv: usize,
-    wrap_u: bool,
+    (wrap_u, wrap_v): (bool, bool),
     f: impl Fn(f64, f64) -> ([f64; 3], [f64; 2]),
 ) -> TriMesh {
     let mut m = TriMesh::default();
     let cols_p = if wrap_u { nu } else { nu + 1 };
+    let rows_p = if wrap_v { nv } else { nv + 1 };
     for j in 0..=nv {
         for i in 0..=nu {
-            let (u, v) = (i as f64 / nu as f64, j as f64 / nv as f64);
-            let (p, uv) = f(u, v);
-            if i < cols_p {
+            let (p, uv) = f(i as f64 / nu as f64, j as f64 / nv as f64);
+            if i < cols_p && j < rows_p {
                 m.positions.push(p.map(|c| c as f32));
             }
             m.uvs.push(uv.map(|c| c as f32));
         }
     }
-    let pid = |i: usize, j: usize| (j * cols_p + if wrap_u { i % nu } else { i }) as u32;
-    let uid = |i: usize, j: usize| (j * (nu + 1) + i) as u32;
-    for j in 0..nv {
-        for i in 0..nu {
-            let quad = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
-            for tri in [[0, 1, 2], [0, 2, 3]] {
-                m.tris.push(tri.map(|k| pid(quad[k].0, quad[k].1)));
-                m.uv_tris.push(tri.map(|k| uid(quad[k].0, quad[k].1)));
-            }
-        }
-    }
-    m
-}
-
-/// A torus grid: positions wrap both ways, UVs do not (seams along both circles).
-fn grid_torus(nu: usize, nv: usize, f: impl Fn(f64, f64) -> ([f64; 3], [f64; 2])) -> TriMesh {
-    let mut m = TriMesh::default();
-    for j in 0..nv {
-        for i in 0..nu {
-            let (p, _) = f(i as f64 / nu as f64, j as f64 / nv as f64);
-            m.positions.push(p.map(|c| c as f32));
-        }
-    }
-    for j in 0..=nv {
-        for i in 0..=nu {
-            let (_, uv) = f(i as f64 / nu as f64, j as f64 / nv as f64);
-            m.uvs.push(uv.map(|c| c as f32));
-        }
-    }
-    let pid = |i: usize, j: usize| ((j % nv) * nu + i % nu) as u32;
+    let pid = |i: usize, j: usize| ((j % rows_p) * cols_p + i % cols_p) as u32;
     let uid = |i: usize, j: usize| (j * (nu + 1) + i) as u32;
     for j in 0..nv {
         for i in 0..nu {
