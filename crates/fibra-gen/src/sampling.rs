@@ -32,15 +32,12 @@ impl CurveSamples {
                 let last = if seg + 1 == segs { n + 1 } else { n };
                 // z(t) in the GPU's form: the arc-length Hermite on yarn-space z directly
                 // (shaders/render/yarn.tese.glsl), so both evaluators round alike.
-                let h = c.segment(seg);
                 let (z0, z1) = (
                     cloth.yarn_z(curve, c.arc_length[seg]),
                     cloth.yarn_z(curve, c.arc_length[seg + 1]),
                 );
-                let (v0, v1) = (
-                    h.m0.length() / cloth.yarn_scale,
-                    h.m1.length() / cloth.yarn_scale,
-                );
+                // The rest pose's end speeds: z(t) of a material point is fixed in motion.
+                let [v0, v1] = c.rest_speeds[seg].map(|v| v / cloth.yarn_scale);
                 (0..last)
                     .map(|k| {
                         let t = k as f32 / n as f32;

@@ -158,6 +158,52 @@ impl Cloth {
         })
     }
 
+    /// This cloth moved to the raw curves `raw` (the same curves and control point counts as
+    /// its input): each curve [`YarnCurve::posed`] from this one, so the yarn-space z of every
+    /// material point, the fiber and period tables, the yarn scale and the z offsets are this
+    /// cloth's, and the frames are carried from it (reference §3.6). Chained frame after frame
+    /// from a rest pose, the fibers stay on their yarns.
+    pub fn posed(&self, raw: &[(bool, &[[f32; 3]])]) -> Result<Cloth, ModelError> {
+        let inputs = self.source_index.last().map_or(0, |&i| i + 1);
+        if raw.len() < inputs {
+            return Err(ModelError::BadCurve {
+                index: raw.len(),
+                why: format!(
+                    "missing: the rest pose has {inputs} curves, this pose {}",
+                    raw.len()
+                ),
+            });
+        }
+        let curves = self
+            .curves
+            .iter()
+            .zip(&self.source_index)
+            .map(|(c, &i)| {
+                let (closed, pts) = raw[i];
+                if closed != c.closed {
+                    return Err(ModelError::BadCurve {
+                        index: i,
+                        why: "is open in one pose and closed in the other".into(),
+                    });
+                }
+                c.posed(pts, i)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Cloth {
+            curves,
+            source_index: self.source_index.clone(),
+            params: self.params.clone(),
+            consts: self.consts.clone(),
+            table: self.table.clone(),
+            yarn_radius: self.yarn_radius,
+            radius_source: self.radius_source,
+            yarn_scale: self.yarn_scale,
+            z_offsets: self.z_offsets.clone(),
+            warnings: Vec::new(),
+            seed: self.seed,
+        })
+    }
+
     /// Yarn-space z at arc length `s` (world units) of curve `curve`.
     pub fn yarn_z(&self, curve: usize, s: f32) -> f32 {
         s / self.yarn_scale + self.z_offsets[curve]

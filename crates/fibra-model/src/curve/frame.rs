@@ -10,8 +10,19 @@
 //! frame that comes back to the start differs from the first by the holonomy angle φ; each frame
 //! i is turned by −φ·s_i/L about its tangent so the loop closes without a seam.
 //! Inside a segment the GPU and CPU both use [`frame_normal`].
+//!
+//! Over an animation (reference §3.6 and §6 pitfall 1) the frames of a moved curve are not
+//! rebuilt along the curve, which would start again from a Frenet normal that flips where the
+//! curvature changes sign: each control point's normal is carried from the pose before
+//! ([`transport_normals`]). The rotation that carries it is the one that best moves the point's
+//! neighbourhood (its control points `i−2 … i+2` about their centroid, and its tangent) from the
+//! old pose onto the new, in closed form (Horn 1987, [`fit_rotation`]); the carried normal is
+//! then made ⟂ to the new tangent. A rigid motion is recovered exactly (so every fiber moves
+//! rigidly with it); where the neighbourhood is a straight line the rotation about it is unseen
+//! and the fit adds none of it (the smallest rotation: parallel transport in time). Frames never
+//! flip: each step turns them by the neighbourhood's own rotation since the pose before.
 
-use glam::{Quat, Vec3};
+use glam::{DQuat, DVec3, Quat, Vec3};
 
 /// Any unit vector perpendicular to the unit vector `t`.
 pub fn any_perpendicular(t: Vec3) -> Vec3 {
@@ -126,6 +137,141 @@ pub fn frame_normal(n0: Vec3, n1: Vec3, tangent: Vec3, t: f32) -> Vec3 {
     orthonormalize(n0.lerp(n1, t), tangent)
 }
 
+/// The rotation that best takes the points `from` onto `to` in the least-squares sense, each
+/// set about its own centroid, with the unit tangents `t_from → t_to` as one more pair weighted
+/// by the points' spread. Horn, "Closed-form solution of absolute orientation using unit
+/// quaternions", JOSA A 4(4), 1987, §4: the unit quaternion is the eigenvector of the largest
+/// eigenvalue of the symmetric 4×4 matrix `N` built from `S_ab = Σ from_a · to_b` (eq. in §4.A).
+/// `N + μ e₀e₀ᵀ` (μ = 1e-9·trace scale, e₀ the identity quaternion) breaks the tie where the
+/// neighbourhood is a straight line (the rotation about it is unseen) towards the smallest
+/// rotation, and moves a well-posed answer by ~1e-9 only. In f64, by Jacobi sweeps.
+pub fn fit_rotation(from: &[Vec3], to: &[Vec3], t_from: Vec3, t_to: Vec3) -> DQuat {
+    let k = from.len().min(to.len());
+    let mean = |v: &[Vec3]| v[..k].iter().map(|p| p.as_dvec3()).sum::<DVec3>() / k.max(1) as f64;
+    let (cf, ct) = (mean(from), mean(to));
+    let mut s = [[0.0f64; 3]; 3];
+    let mut add = |p: DVec3, q: DVec3, w: f64| {
+        for (a, row) in s.iter_mut().enumerate() {
+            for (b, v) in row.iter_mut().enumerate() {
+                *v += w * p[a] * q[b];
+            }
+        }
+    };
+    let mut spread = 0.0;
+    for (p, q) in from[..k].iter().zip(&to[..k]) {
+        let (p, q) = (p.as_dvec3() - cf, q.as_dvec3() - ct);
+        spread += 0.5 * (p.length_squared() + q.length_squared());
+        add(p, q, 1.0);
+    }
+    let w = (spread / k.max(1) as f64).max(1e-30);
+    add(t_from.as_dvec3(), t_to.as_dvec3(), w);
+    let [[sxx, sxy, sxz], [syx, syy, syz], [szx, szy, szz]] = s;
+    let mut n = [
+        [sxx + syy + szz, syz - szy, szx - sxz, sxy - syx],
+        [syz - szy, sxx - syy - szz, sxy + syx, szx + sxz],
+        [szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy],
+        [sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz],
+    ];
+    n[0][0] += 1e-9 * (spread + w);
+    let (values, vectors) = jacobi_eigen4(n);
+    let best = (0..4)
+        .max_by(|&a, &b| values[a].total_cmp(&values[b]))
+        .unwrap_or(0);
+    let v = vectors[best];
+    let q = DQuat::from_xyzw(v[1], v[2], v[3], v[0]);
+    let q = if q.w < 0.0 { -q } else { q };
+    if q.is_finite() && q.length_squared() > 0.5 {
+        q.normalize()
+    } else {
+        DQuat::IDENTITY
+    }
+}
+
+/// Eigenvalues and unit eigenvectors (`vectors[i]` belongs to `values[i]`) of a symmetric 4×4
+/// matrix by cyclic Jacobi rotations (Golub & Van Loan, "Matrix Computations", §8.5).
+fn jacobi_eigen4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
+    let mut v = [[0.0f64; 4]; 4];
+    for (i, row) in v.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for _ in 0..50 {
+        let off: f64 = (0..4)
+            .flat_map(|p| ((p + 1)..4).map(move |q| (p, q)))
+            .map(|(p, q)| a[p][q] * a[p][q])
+            .sum();
+        let scale: f64 = (0..4).map(|i| a[i][i] * a[i][i]).sum::<f64>() + off;
+        if off <= 1e-32 * scale || off == 0.0 {
+            break;
+        }
+        for p in 0..4 {
+            for q in (p + 1)..4 {
+                if a[p][q] == 0.0 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let sn = t * c;
+                for k in 0..4 {
+                    let (akp, akq) = (a[k][p], a[k][q]);
+                    a[k][p] = c * akp - sn * akq;
+                    a[k][q] = sn * akp + c * akq;
+                }
+                for k in 0..4 {
+                    let (apk, aqk) = (a[p][k], a[q][k]);
+                    a[p][k] = c * apk - sn * aqk;
+                    a[q][k] = sn * apk + c * aqk;
+                }
+                // v's rows are the eigenvectors.
+                for k in 0..4 {
+                    let (vp, vq) = (v[p][k], v[q][k]);
+                    v[p][k] = c * vp - sn * vq;
+                    v[q][k] = sn * vp + c * vq;
+                }
+            }
+        }
+    }
+    ([a[0][0], a[1][1], a[2][2], a[3][3]], v)
+}
+
+/// The normals of a curve moved from `prev` (points, unit tangents, normals) to `points` with
+/// unit tangents `tangents`: each normal turned by [`fit_rotation`] of its neighbourhood
+/// `i−2 … i+2` (wrapped for `closed` curves, cut at the ends of open ones) and made ⟂ to its
+/// new tangent. One normal per point (no closing copy).
+pub fn transport_normals(
+    prev: &[Vec3],
+    prev_tangents: &[Vec3],
+    prev_normals: &[Vec3],
+    points: &[Vec3],
+    tangents: &[Vec3],
+    closed: bool,
+) -> Vec<Vec3> {
+    let n = points.len();
+    let (mut from, mut to) = (Vec::with_capacity(5), Vec::with_capacity(5));
+    (0..n)
+        .map(|i| {
+            from.clear();
+            to.clear();
+            for d in -2isize..=2 {
+                let j = i as isize + d;
+                let j = if closed {
+                    j.rem_euclid(n as isize) as usize
+                } else if (0..n as isize).contains(&j) {
+                    j as usize
+                } else {
+                    continue;
+                };
+                from.push(prev[j]);
+                to.push(points[j]);
+            }
+            let q = fit_rotation(&from, &to, prev_tangents[i], tangents[i]);
+            let r = (q * prev_normals[i].as_dvec3()).as_vec3();
+            orthonormalize(r, tangents[i])
+        })
+        .collect()
+}
+
 /// Unit tangent from a derivative, falling back to the chord where the derivative vanishes.
 /// Twin: `shaders/curve/frame.glsl unit_tangent`.
 pub fn unit_tangent(derivative: Vec3, chord: Vec3) -> Vec3 {
@@ -203,6 +349,42 @@ mod tests {
         let n = rotation_minimizing_normals(&p, &t, Vec3::Y, false, &[0.0, 1.0, 2.0], 0.0);
         for (ni, ti) in n.iter().zip(&t) {
             assert!(ni.is_finite() && (ni.length() - 1.0).abs() < 1e-5 && ni.dot(*ti).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn fit_rotation_recovers_a_rigid_motion_and_adds_no_spin_to_a_straight_line() {
+        let pts: Vec<Vec3> = (0..5)
+            .map(|i| {
+                let x = i as f32 * 0.2;
+                Vec3::new(x, 0.3 * x * x, 0.1 * (3.0 * x).sin())
+            })
+            .collect();
+        for (axis, angle) in [
+            (Vec3::new(0.3, 0.8, 0.5), 1.1f32),
+            (Vec3::Z, 3.0),
+            (Vec3::X, 0.01),
+        ] {
+            let q = Quat::from_axis_angle(axis.normalize(), angle);
+            let moved: Vec<Vec3> = pts
+                .iter()
+                .map(|p| q * *p + Vec3::new(1.0, -2.0, 0.5))
+                .collect();
+            let t = (pts[3] - pts[1]).normalize();
+            let fit = fit_rotation(&pts, &moved, t, q * t).as_quat();
+            let err = [Vec3::X, Vec3::Y, Vec3::Z]
+                .map(|v| (fit * v - q * v).length())
+                .into_iter()
+                .fold(0.0, f32::max);
+            assert!(err < 1e-5, "angle {angle}: off by {err}");
+        }
+        // A straight line turned about a perpendicular axis: no spin about the line is added.
+        let line: Vec<Vec3> = (0..5).map(|i| Vec3::X * i as f32).collect();
+        let q = Quat::from_axis_angle(Vec3::Z, 0.4);
+        let moved: Vec<Vec3> = line.iter().map(|p| q * *p).collect();
+        let fit = fit_rotation(&line, &moved, Vec3::X, q * Vec3::X).as_quat();
+        for v in [Vec3::X, Vec3::Y, Vec3::Z] {
+            assert!((fit * v - q * v).length() < 1e-4, "{fit:?}");
         }
     }
 

@@ -9,10 +9,17 @@
 //! speeds |P'(0)|, |P'(1)| ([`segment_arc_length`]), which is exact at the ends and smooth, so
 //! fiber phases stay continuous across segments (reference §6 pitfall 3). Frames are
 //! rotation-minimizing, one normal per point ([`super::frame`]).
+//!
+//! Motion (reference §3.6): a curve built by [`YarnCurve::new`] is its own rest pose. A moved
+//! copy ([`YarnCurve::posed`]) keeps the rest pose's cleaning (the same raw points are kept),
+//! its arc lengths `s_i` and its end speeds (the slopes of `s(t)`), so a material point
+//! `(segment, t)` keeps its yarn-space z, hence every fiber phase, whatever the curve does; its
+//! frame normals are carried from the pose before ([`super::frame::transport_normals`]).
+//! A still model is its own rest pose: nothing changes for it.
 
 use super::arc_length::segment_arc_length;
 use super::catmull_rom::{catmull_rom_segment, Parameterization};
-use super::frame::{initial_normal, rotation_minimizing_normals, unit_tangent};
+use super::frame::{initial_normal, rotation_minimizing_normals, transport_normals, unit_tangent};
 use super::hermite::Hermite;
 use crate::ModelError;
 use glam::Vec3;
@@ -33,6 +40,11 @@ pub struct YarnCurve {
     pub normals: Vec<Vec3>,
     /// Raw points dropped while cleaning (duplicates, a repeated closing point).
     pub dropped_points: usize,
+    /// The index in the raw input of each cleaned point.
+    pub kept: Vec<usize>,
+    /// Per segment, the rest pose's end speeds |P'(0)|, |P'(1)| (world units): the slopes of
+    /// the arc-length interpolant, fixed over an animation like `arc_length`.
+    pub rest_speeds: Vec<[f32; 2]>,
 }
 
 /// A point on the curve with its frame.
@@ -62,13 +74,15 @@ impl YarnCurve {
             return Err(bad(format!("point {i} is not finite")));
         }
         let mut points: Vec<Vec3> = Vec::with_capacity(raw.len());
-        for p in raw {
+        let mut kept = Vec::with_capacity(raw.len());
+        for (k, p) in raw.iter().enumerate() {
             let p = Vec3::from_array(*p);
             if points
                 .last()
                 .is_none_or(|q: &Vec3| (p - *q).length() > 1e-7 * (1.0 + p.abs().max_element()))
             {
                 points.push(p);
+                kept.push(k);
             }
         }
         if closed {
@@ -77,6 +91,7 @@ impl YarnCurve {
                     <= 1e-7 * (1.0 + points[0].abs().max_element())
             {
                 points.pop();
+                kept.pop();
             }
         }
         let min = if closed { 3 } else { 2 };
@@ -94,9 +109,70 @@ impl YarnCurve {
             arc_length: Vec::new(),
             normals: Vec::new(),
             dropped_points,
+            kept,
+            rest_speeds: Vec::new(),
         };
         curve.compute_arc_length_and_frames();
         Ok(curve)
+    }
+
+    /// This curve moved to the raw points `raw` (the same raw point count as the rest pose's):
+    /// the rest pose's kept points, arc lengths and end speeds, and frame normals carried from
+    /// this pose by [`transport_normals`] (reference §3.6). `index` only names the curve in
+    /// errors.
+    pub fn posed(&self, raw: &[[f32; 3]], index: usize) -> Result<YarnCurve, ModelError> {
+        let bad = |why: String| ModelError::BadCurve { index, why };
+        let expected = self.points.len() + self.dropped_points;
+        if raw.len() != expected {
+            return Err(bad(format!(
+                "has {} control points, its rest pose {expected}",
+                raw.len()
+            )));
+        }
+        if let Some(i) = raw.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+            return Err(bad(format!("point {i} is not finite")));
+        }
+        let mut curve = YarnCurve {
+            points: self
+                .kept
+                .iter()
+                .map(|&k| Vec3::from_array(raw[k]))
+                .collect(),
+            normals: Vec::new(),
+            ..self.clone()
+        };
+        let tangents = curve.point_tangents();
+        let n = self.points.len();
+        let mut normals = transport_normals(
+            &self.points,
+            &self.point_tangents(),
+            &self.normals[..n],
+            &curve.points,
+            &tangents,
+            self.closed,
+        );
+        if self.closed {
+            normals.push(normals[0]);
+        }
+        curve.normals = normals;
+        Ok(curve)
+    }
+
+    /// The unit tangent at each control point (the Catmull-Rom tangent, the chord where it
+    /// vanishes).
+    pub fn point_tangents(&self) -> Vec<Vec3> {
+        let segs = self.segment_count();
+        let mut tangents: Vec<Vec3> = (0..segs)
+            .map(|i| {
+                let h = self.segment(i);
+                unit_tangent(h.m0, h.p1 - h.p0)
+            })
+            .collect();
+        if !self.closed {
+            let h = self.segment(segs - 1);
+            tangents.push(unit_tangent(h.m1, h.p1 - h.p0));
+        }
+        tangents
     }
 
     /// Number of control points after cleaning.
@@ -160,13 +236,8 @@ impl YarnCurve {
         let tangent = unit_tangent(d, h.p1 - h.p0);
         let normal =
             super::frame::frame_normal(self.normals[seg], self.normals[seg + 1], tangent, t);
-        let s = segment_arc_length(
-            t,
-            self.arc_length[seg],
-            self.arc_length[seg + 1],
-            h.m0.length(),
-            h.m1.length(),
-        );
+        let [v0, v1] = self.rest_speeds[seg];
+        let s = segment_arc_length(t, self.arc_length[seg], self.arc_length[seg + 1], v0, v1);
         CurveSample {
             position: h.position(t),
             tangent,
@@ -182,17 +253,14 @@ impl YarnCurve {
         let mut s = Vec::with_capacity(segs + 1);
         let mut acc = 0.0f64;
         s.push(0.0f32);
-        let mut tangents = Vec::with_capacity(n);
+        let mut speeds = Vec::with_capacity(segs);
         for i in 0..segs {
             let h = self.segment(i);
             acc += h.length();
             s.push(acc as f32);
-            tangents.push(unit_tangent(h.m0, h.p1 - h.p0));
+            speeds.push([h.m0.length(), h.m1.length()]);
         }
-        if !self.closed {
-            let h = self.segment(segs - 1);
-            tangents.push(unit_tangent(h.m1, h.p1 - h.p0));
-        }
+        let tangents = self.point_tangents();
         let h0 = self.segment(0);
         let first = initial_normal(h0.m0, h0.second_derivative(0.0));
         let total = if self.closed { acc as f32 } else { 0.0 };
@@ -208,6 +276,7 @@ impl YarnCurve {
             normals.push(normals[0]);
         }
         self.arc_length = s;
+        self.rest_speeds = speeds;
         self.normals = normals;
     }
 }
