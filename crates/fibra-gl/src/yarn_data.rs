@@ -6,7 +6,10 @@
 //! curves: open curves get the phantom points `2P₀ − P₁` and `2P_{n−1} − P_{n−2}`, closed curves
 //! the wrapped points. Per control point the CPU stores what the GPU cannot derive locally:
 //! yarn-space z (arc length from the curve start, scaled, plus the curve's offset) and the
-//! rotation-minimizing frame normal (no global up vector, no Frenet flips). The random per-fiber
+//! rotation-minimizing frame normal (no global up vector, no Frenet flips), and the rest pose's
+//! end speeds of the segments on either side (the slopes of z(t) inside a segment). Over an
+//! animation z and the speeds are the rest pose's (reference §3.6): only positions and normals
+//! change from frame to frame ([`YarnData::control_points`]). The random per-fiber
 //! parameters and the per-period table (seed §8: loop radii in a texture, so loops need no
 //! branch) are drawn once on the CPU ([`fibra_model::yarn::FiberTable`]) and uploaded as textures.
 
@@ -14,7 +17,7 @@ use fibra_model::cloth::Cloth;
 use fibra_model::yarn::{PeriodKind, PERIOD_TABLE_LEN};
 use glam::Vec3;
 
-/// One control point as the vertex shader reads it (32 bytes).
+/// One control point as the vertex shader reads it (40 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GpuControlPoint {
@@ -25,6 +28,10 @@ pub struct GpuControlPoint {
     pub normal: [f32; 3],
     /// Index of the curve (for colours).
     pub curve: f32,
+    /// Rest-pose speeds |P'| in yarn units per unit t: at the start of the segment that begins
+    /// here, and at the end of the segment that ends here (the arc-length slopes of
+    /// `curve/arc_length.glsl`).
+    pub speeds: [f32; 2],
 }
 
 /// The CPU-side arrays uploaded for a cloth.
@@ -43,14 +50,11 @@ pub struct YarnData {
 }
 
 impl YarnData {
-    pub fn new(cloth: &Cloth) -> YarnData {
-        let mut d = YarnData {
-            fibers: cloth.table.fibers.len() as u32,
-            ..Default::default()
-        };
+    /// The vertex buffer of `cloth` (what changes from frame to frame) and its bounds.
+    pub fn control_points(cloth: &Cloth) -> (Vec<GpuControlPoint>, (Vec3, Vec3)) {
+        let mut vertices = Vec::new();
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for (ci, c) in cloth.curves.iter().enumerate() {
-            let base = d.vertices.len() as u32;
             let segs = c.segment_count();
             // Vertex j holds control point j − 1, for j = 0 ..= segs + 2.
             for j in 0..(segs as isize + 3) {
@@ -60,19 +64,42 @@ impl YarnData {
                 hi = hi.max(p);
                 // Arc length and frame exist for points 0 ..= segs (closed: segs = n, the copy of P₀).
                 let k = i.clamp(0, segs as isize) as usize;
-                d.vertices.push(GpuControlPoint {
+                let speed = |seg: isize, end: usize| {
+                    if (0..segs as isize).contains(&seg) {
+                        c.rest_speeds[seg as usize][end] / cloth.yarn_scale
+                    } else {
+                        0.0
+                    }
+                };
+                vertices.push(GpuControlPoint {
                     position: p.to_array(),
                     z: cloth.yarn_z(ci, c.arc_length[k]),
                     normal: c.normals[k].to_array(),
                     curve: ci as f32,
+                    speeds: [speed(i, 0), speed(i - 1, 1)],
                 });
             }
-            for s in 0..segs as u32 {
+        }
+        (vertices, (lo, hi))
+    }
+
+    pub fn new(cloth: &Cloth) -> YarnData {
+        let (vertices, bounds) = Self::control_points(cloth);
+        let mut d = YarnData {
+            fibers: cloth.table.fibers.len() as u32,
+            vertices,
+            bounds,
+            ..Default::default()
+        };
+        let mut base = 0u32;
+        for c in &cloth.curves {
+            let segs = c.segment_count() as u32;
+            for s in 0..segs {
                 d.indices
                     .extend_from_slice(&[base + s, base + s + 1, base + s + 2, base + s + 3]);
             }
+            base += segs + 3;
         }
-        d.bounds = (lo, hi);
         let t = &cloth.table;
         let mut row1 = Vec::new();
         for f in &t.fibers {

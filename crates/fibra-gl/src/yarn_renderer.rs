@@ -12,7 +12,7 @@ use crate::camera::Camera;
 use crate::coverage::PlyCoverage;
 use crate::shadow::{LightView, ShadowMap};
 use crate::yarn_block::{max_real_fibers_per_ply, YarnBlock, MAX_ISOLINES};
-use crate::yarn_data::YarnData;
+use crate::yarn_data::{GpuControlPoint, YarnData};
 use crate::{draw_chunks, isoline_vertices, GlError, Program, ShaderDefines, ShaderSources, Stage};
 use fibra_model::cloth::Cloth;
 use fibra_model::yarn::fiber::HAIR_NOISE_FREQUENCY;
@@ -179,6 +179,10 @@ pub struct YarnRenderer {
     patch_count: u32,
     /// Per patch: the bounding sphere the control stage culls with (center, radius).
     patch_spheres: Vec<glam::Vec4>,
+    /// Per patch: the vertices of its segment's two ends (for [`YarnRenderer::set_pose`]).
+    patch_ends: Vec<[u32; 2]>,
+    /// Control points in the vertex buffer.
+    vertex_count: usize,
     gpu_bytes: usize,
     /// Per-curve colours (linear RGB).
     pub curve_count: u32,
@@ -289,9 +293,12 @@ impl YarnRenderer {
                 glow::STATIC_DRAW,
             );
             gl.enable_vertex_attrib_array(0);
-            gl.vertex_attrib_pointer_f32(0, 4, glow::FLOAT, false, 32, 0);
+            let stride = std::mem::size_of::<GpuControlPoint>() as i32;
+            gl.vertex_attrib_pointer_f32(0, 4, glow::FLOAT, false, stride, 0);
             gl.enable_vertex_attrib_array(1);
-            gl.vertex_attrib_pointer_f32(1, 4, glow::FLOAT, false, 32, 16);
+            gl.vertex_attrib_pointer_f32(1, 4, glow::FLOAT, false, stride, 16);
+            gl.enable_vertex_attrib_array(2);
+            gl.vertex_attrib_pointer_f32(2, 2, glow::FLOAT, false, stride, 32);
             let ebo = create_buffer(gl)?;
             gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(ebo));
             gl.buffer_data_u8_slice(
@@ -377,6 +384,8 @@ impl YarnRenderer {
                 block,
                 patch_count: data.patch_count(),
                 patch_spheres: patch_spheres(&data, &block),
+                patch_ends: data.indices.chunks(4).map(|p| [p[1], p[2]]).collect(),
+                vertex_count: data.vertices.len(),
                 bounds: data.bounds,
                 shadow: std::cell::RefCell::new(None),
                 no_shadow: ShadowMap::new(gl, 1)?,
@@ -387,6 +396,37 @@ impl YarnRenderer {
             crate::check_gl_error(gl, "uploading the cloth")?;
             Ok(r)
         }
+    }
+
+    /// Move the uploaded cloth to `pose`, a [`Cloth::posed`] of the cloth it was made from (the
+    /// same curves and control points): only the control points (positions and frame normals;
+    /// z and the rest speeds are the rest pose's) are written again; the patches, fiber and
+    /// period tables, core texture and colours stay (reference §3.6).
+    pub fn set_pose(&mut self, pose: &Cloth) -> Result<(), GlError> {
+        let (vertices, bounds) = YarnData::control_points(pose);
+        let bytes: &[u8] = bytemuck::cast_slice(&vertices);
+        if vertices.len() != self.vertex_count {
+            return Err(GlError::InvalidArgument(format!(
+                "a pose of {} control points for a cloth of {}",
+                vertices.len(),
+                self.vertex_count
+            )));
+        }
+        // SAFETY: the VBO holds exactly `vertex_count` control points (checked above).
+        unsafe {
+            let gl = &self.gl;
+            gl.bind_buffer(glow::ARRAY_BUFFER, Some(self.buffers[0]));
+            gl.buffer_sub_data_u8_slice(glow::ARRAY_BUFFER, 0, bytes);
+            gl.bind_buffer(glow::ARRAY_BUFFER, None);
+        }
+        self.bounds = bounds;
+        let reach = 3.0 * (self.block.ply_radius + self.block.ply_half_width) * self.block.yarn_scale;
+        for (sphere, p) in self.patch_spheres.iter_mut().zip(&self.patch_ends) {
+            let a = Vec3::from_array(vertices[p[0] as usize].position);
+            let b = Vec3::from_array(vertices[p[1] as usize].position);
+            *sphere = ((a + b) * 0.5).extend(0.5 * (b - a).length() + reach);
+        }
+        crate::check_gl_error(&self.gl, "moving the cloth")
     }
 
     /// Patches the control stage keeps for this camera: the CPU twin of the frustum test in

@@ -29,15 +29,7 @@ const VARYINGS: [&str; 13] = [
 const FLOATS: usize = 3 + 3 + 10 + 4;
 
 fn small_cloth(flyaways: bool) -> Cloth {
-    let a: Vec<[f32; 3]> = (0..6)
-        .map(|i| [i as f32 * 0.15, 0.03 * (i as f32 * 1.3).sin(), 0.0])
-        .collect();
-    let b: Vec<[f32; 3]> = (0..7)
-        .map(|i| {
-            let t = i as f32 * std::f32::consts::TAU / 7.0;
-            [0.4 * t.cos(), 0.5 + 0.4 * t.sin(), 0.05 * (2.0 * t).sin()]
-        })
-        .collect();
+    let (a, b) = small_curves();
     let raw: Vec<(bool, &[[f32; 3]])> = vec![(false, &a), (true, &b)];
     let mut p = preset("rayon4").unwrap();
     p.flyaways = flyaways;
@@ -51,6 +43,32 @@ fn small_cloth(flyaways: bool) -> Cloth {
         },
     )
     .unwrap()
+}
+
+/// The small cloth moved (a stretch along x and a bend in z), carried from its rest pose.
+fn moved_cloth(rest: &Cloth) -> Cloth {
+    let (a, b) = small_curves();
+    let m = |v: Vec<[f32; 3]>| -> Vec<[f32; 3]> {
+        v.into_iter()
+            .map(|[x, y, z]| [1.3 * x, y, z + 0.2 * (2.0 * x).sin()])
+            .collect()
+    };
+    let (a, b) = (m(a), m(b));
+    let raw: Vec<(bool, &[[f32; 3]])> = vec![(false, &a), (true, &b)];
+    rest.posed(&raw).unwrap()
+}
+
+fn small_curves() -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
+    let a: Vec<[f32; 3]> = (0..6)
+        .map(|i| [i as f32 * 0.15, 0.03 * (i as f32 * 1.3).sin(), 0.0])
+        .collect();
+    let b: Vec<[f32; 3]> = (0..7)
+        .map(|i| {
+            let t = i as f32 * std::f32::consts::TAU / 7.0;
+            [0.4 * t.cos(), 0.5 + 0.4 * t.sin(), 0.05 * (2.0 * t).sin()]
+        })
+        .collect();
+    (a, b)
 }
 
 fn dummy_core() -> (Vec<u8>, Vec<u8>) {
@@ -70,13 +88,13 @@ fn cpu_position(cloth: &Cloth, patch: usize, t: f32, ply: u32, fiber: i32) -> Ve
     }
     let c = &cloth.curves[curve];
     let s = c.sample(p, t);
-    let h = c.segment(p);
+    // The rest pose's arc length and end speeds (the cloth's own when it does not move).
     let z = segment_arc_length(
         t,
         cloth.yarn_z(curve, c.arc_length[p]),
         cloth.yarn_z(curve, c.arc_length[p + 1]),
-        h.m0.length() / cloth.yarn_scale,
-        h.m1.length() / cloth.yarn_scale,
+        c.rest_speeds[p][0] / cloth.yarn_scale,
+        c.rest_speeds[p][1] / cloth.yarn_scale,
     );
     let q = if fiber < 0 {
         ply_center_in_yarn(&cloth.consts, ply, z)
@@ -93,8 +111,10 @@ fn gpu_fibers_equal_cpu_fibers() {
         return;
     };
     let gl = ctx.gl_arc();
-    for flyaways in [false, true] {
-        let cloth = small_cloth(flyaways);
+    // The last case moves the cloth after the upload (`set_pose`: only control points change).
+    for (flyaways, moved) in [(false, false), (true, false), (true, true)] {
+        let rest = small_cloth(flyaways);
+        let cloth = if moved { moved_cloth(&rest) } else { rest.clone() };
         let program = yarn_program(&gl, Some(&VARYINGS)).unwrap();
         let (nd, dr) = dummy_core();
         let core = fibra_gl::CoreImages {
@@ -103,8 +123,11 @@ fn gpu_fibers_equal_cpu_fibers() {
             normal_depth_coverage: &nd,
             direction_radial: &dr,
         };
-        let r =
-            fibra_gl::YarnRenderer::new(&gl, &cloth, core, &[[0.8, 0.4, 0.2]], program).unwrap();
+        let mut r =
+            fibra_gl::YarnRenderer::new(&gl, &rest, core, &[[0.8, 0.4, 0.2]], program).unwrap();
+        if moved {
+            r.set_pose(&cloth).unwrap();
+        }
         let settings = RenderSettings {
             lod: false,
             cull: false,
@@ -186,7 +209,7 @@ fn gpu_fibers_equal_cpu_fibers() {
             worst = worst.max((cpu - pos).length() / scale);
         }
         println!(
-            "flyaways {flyaways}: {verts} vertices, worst |GPU − CPU| = {worst:.2e} yarn radii"
+            "flyaways {flyaways}, moved {moved}: {verts} vertices, worst |GPU − CPU| = {worst:.2e} yarn radii"
         );
         assert!(
             worst < 2e-3,

@@ -24,6 +24,14 @@
 //!   triangles); the first that does not is refused in one line naming it and both counts.
 //! - Every frame's cloth is built with frame 0's yarn radius, so the yarn keeps its thickness
 //!   when the model stretches.
+//! - Temporal coherence (reference §3.6): every frame is [`Cloth::posed`] from the frame before,
+//!   starting from a rest pose (`--rest FILE`; else the undeformed model for `--animate`, frame
+//!   0 for a sequence): fiber phases come from the rest pose's arc length and stay on their
+//!   material points, frames are carried from frame to frame (no flips), and the fiber tables
+//!   are the rest pose's. Frames are therefore made in order (a `--frame-range` still runs
+//!   through the frames before it, without rendering them). `--no-coherence` rebuilds arc
+//!   length and frames on every frame instead (fibers slide along a stretching yarn), for
+//!   comparison.
 
 use crate::cmd::sample::sample_file;
 use crate::cmd::sequence::ClothFrames;
@@ -60,6 +68,15 @@ pub struct AnimArgs {
     /// Frames of one cycle (default: the whole sequence).
     #[arg(long, requires = "animate")]
     pub period: Option<f32>,
+    /// The rest pose of an animation (a yarn-level model with the frames' curves and control
+    /// points): fiber phases come from its arc length and frames start from its frames
+    /// (default: the undeformed model for --animate, frame 0 of a sequence).
+    #[arg(long, value_name = "FILE")]
+    pub rest: Option<PathBuf>,
+    /// Rebuild arc length and frames on every frame of an animation (no temporal coherence:
+    /// fibers slide along moving yarns), for comparison.
+    #[arg(long)]
+    pub no_coherence: bool,
 }
 
 /// A deformation with its sizes fixed from frame 0's model.
@@ -299,30 +316,77 @@ fn same_topology(first: &BccFile, m: &BccFile, i: u64, path: &Path) -> Result<()
     Ok(())
 }
 
-/// Builds each frame's cloth with frame 0's options and yarn radius.
+/// Builds each frame's cloth: posed from the frame before (temporal coherence), or, without
+/// coherence, from scratch with frame 0's options and yarn radius.
 struct Builder {
     params: fibra_model::YarnParams,
     opts: ClothOptions,
+    /// The pose before (at first the rest pose); `None` without coherence.
+    last: Option<Cloth>,
 }
 
 impl Builder {
-    fn new(args: &ClothArgs, model: &BccFile, first: &Cloth) -> Result<Builder> {
+    fn new(args: &ClothArgs, model: &BccFile, rest: &Cloth, coherent: bool) -> Result<Builder> {
         Ok(Builder {
             params: load::yarn(&args.yarn)?,
             opts: ClothOptions {
                 seed: args.yarn.seed,
-                yarn_radius: Some(first.yarn_radius),
+                yarn_radius: Some(rest.yarn_radius),
                 parameterization: args.parameterization_for(model.curve_type),
             },
+            last: coherent.then(|| rest.clone()),
         })
     }
-    fn cloth(&self, m: &BccFile, i: u64) -> Result<Cloth> {
-        Cloth::new(&load::raw_curves(m), self.params.clone(), &self.opts)
-            .with_context(|| format!("cannot build the cloth of frame {i}"))
+    fn cloth(&mut self, m: &BccFile, i: u64) -> Result<Cloth> {
+        let raw = load::raw_curves(m);
+        match &self.last {
+            Some(before) => {
+                let c = before
+                    .posed(&raw)
+                    .with_context(|| format!("frame {i} does not fit the rest pose"))?;
+                self.last = Some(c.clone());
+                Ok(c)
+            }
+            None => Cloth::new(&raw, self.params.clone(), &self.opts)
+                .with_context(|| format!("cannot build the cloth of frame {i}")),
+        }
     }
 }
 
+/// The rest pose named by `--rest`, checked against frame 0's model, as a cloth.
+fn rest_cloth(path: &Path, args: &ClothArgs, first: &BccFile, radius: f32) -> Result<Cloth> {
+    if is_mesh(path) {
+        bail!(
+            "--rest takes a yarn-level model (.bcc, .txt), not a mesh: {}",
+            path.display()
+        );
+    }
+    let m = load::model(path, args)?.file;
+    let ((c0, p0), (c, p)) = (counts(first), counts(&m));
+    let same = (c, p) == (c0, p0)
+        && first
+            .curves
+            .iter()
+            .zip(&m.curves)
+            .all(|(a, b)| a.points.len() == b.points.len() && a.closed == b.closed);
+    if !same {
+        bail!(
+            "the rest pose {} has {c} curves and {p} control points, frame 0 has {c0} curves and {p0} (or a curve differs)",
+            path.display()
+        );
+    }
+    let opts = ClothOptions {
+        seed: args.yarn.seed,
+        yarn_radius: Some(radius),
+        parameterization: args.parameterization_for(m.curve_type),
+    };
+    Cloth::new(&load::raw_curves(&m), load::yarn(&args.yarn)?, &opts)
+        .with_context(|| format!("cannot build the rest pose {}", path.display()))
+}
+
 struct Deformed {
+    /// Frame 0's cloth, already made (handed out once).
+    first_cloth: Option<Cloth>,
     model: BccFile,
     deform: Deformation,
     build: Builder,
@@ -334,6 +398,11 @@ impl ClothFrames for Deformed {
         Some(self.frames)
     }
     fn cloth(&mut self, i: u64) -> Result<Option<Cloth>> {
+        if i == 0 {
+            if let Some(c) = self.first_cloth.take() {
+                return Ok(Some(c));
+            }
+        }
         let mut m = self.model.clone();
         for c in &mut m.curves {
             for p in &mut c.points {
@@ -346,6 +415,8 @@ impl ClothFrames for Deformed {
 
 struct Files {
     first: BccFile,
+    /// Frame 0's cloth, already made (handed out once).
+    first_cloth: Option<Cloth>,
     paths: Vec<PathBuf>,
     args: ClothArgs,
     build: Builder,
@@ -356,6 +427,11 @@ impl ClothFrames for Files {
         Some(self.paths.len() as u64)
     }
     fn cloth(&mut self, i: u64) -> Result<Option<Cloth>> {
+        if i == 0 {
+            if let Some(c) = self.first_cloth.take() {
+                return Ok(Some(c));
+            }
+        }
         let path = &self.paths[i as usize];
         let m = load::model(path, &self.args)?.file;
         same_topology(&self.first, &m, i, path)?;
@@ -364,6 +440,7 @@ impl ClothFrames for Files {
 }
 
 struct Meshes {
+    first_cloth: Option<Cloth>,
     knit: fibra_knit::Knit,
     first: fibra_model::mesh::TriMesh,
     paths: Vec<PathBuf>,
@@ -376,6 +453,11 @@ impl ClothFrames for Meshes {
         Some(self.paths.len() as u64)
     }
     fn cloth(&mut self, i: u64) -> Result<Option<Cloth>> {
+        if i == 0 {
+            if let Some(c) = self.first_cloth.take() {
+                return Ok(Some(c));
+            }
+        }
         let path = &self.paths[i as usize];
         let mesh = self.args.knit.mesh(path)?;
         let (v0, t0) = (self.first.positions.len(), self.first.tris.len());
@@ -417,17 +499,21 @@ pub fn motion(
             );
         }
         if is_mesh(&paths[0]) {
+            if anim.rest.is_some() {
+                bail!("--rest is for yarn-level frames: a mesh sequence's rest pose is its knit on the first mesh");
+            }
             let (mesh, knit, _) = args.knit.knit(&paths[0], args.yarn_radius)?;
             let l = load::cloth(&paths[0], args)?;
             let colors = l.colors.or_else(|| {
                 (knit.options.coloring != fibra_knit::Coloring::None).then(|| knit_colors(&knit))
             });
-            let build = Builder::new(args, &l.model, &l.cloth)?;
+            let build = Builder::new(args, &l.model, &l.cloth, !anim.no_coherence)?;
             return Ok(Some(Motion {
                 up: l.model.up_dimension,
-                first: l.cloth,
+                first: l.cloth.clone(),
                 colors,
                 frames: Box::new(Meshes {
+                    first_cloth: Some(l.cloth),
                     knit,
                     first: mesh,
                     paths,
@@ -437,12 +523,24 @@ pub fn motion(
             }));
         }
         let l = load::cloth(&paths[0], args)?;
-        let build = Builder::new(args, &l.model, &l.cloth)?;
+        let (build, first) = match &anim.rest {
+            Some(r) => {
+                let rest = rest_cloth(r, args, &l.model, l.cloth.yarn_radius)?;
+                let mut b = Builder::new(args, &l.model, &rest, !anim.no_coherence)?;
+                let first = b.cloth(&l.model, 0)?;
+                (b, first)
+            }
+            None => (
+                Builder::new(args, &l.model, &l.cloth, !anim.no_coherence)?,
+                l.cloth,
+            ),
+        };
         return Ok(Some(Motion {
             up: l.model.up_dimension,
-            first: l.cloth,
+            first: first.clone(),
             colors: l.colors,
             frames: Box::new(Files {
+                first_cloth: Some(first),
                 first: l.model,
                 paths,
                 args: args.clone(),
@@ -473,16 +571,26 @@ pub fn motion(
                 yarn_radius: args.yarn_radius,
                 parameterization: args.parameterization_for(model.curve_type),
             },
+            last: None,
         },
+        first_cloth: None,
         model,
         deform,
         frames,
     };
-    // Frame 0 with the model's own radius (given, knitted or estimated on the rest pose).
+    // The rest pose with the model's own radius (given, knitted or estimated on it).
     deformed.build.opts.yarn_radius = args.yarn_radius.or(knit_radius);
     let rest = deformed.build.cloth(&deformed.model, 0)?;
+    let rest = match &anim.rest {
+        Some(r) => rest_cloth(r, args, &deformed.model, rest.yarn_radius)?,
+        None => rest,
+    };
     deformed.build.opts.yarn_radius = Some(rest.yarn_radius);
+    if !anim.no_coherence {
+        deformed.build.last = Some(rest);
+    }
     let first = deformed.cloth(0)?.context("frame 0")?;
+    deformed.first_cloth = Some(first.clone());
     Ok(Some(Motion {
         up: deformed.model.up_dimension,
         first,

@@ -6,8 +6,10 @@
 layout(vertices = 4) out;
 in vec4 v_position_z[];
 in vec4 v_normal_curve[];
+in vec2 v_speeds[];
 out vec4 tc_position_z[];
 out vec4 tc_normal_curve[];
+out vec2 tc_speeds[];
 patch out float tc_lambda;
 patch out float tc_fibers_per_ply;
 patch out float tc_yarn_level; // 1: the whole yarn as one ribbon (below yarn_lod_px)
@@ -21,6 +23,7 @@ uniform float z_step;            // finest sample spacing along the yarn, yarn u
 void main() {
     tc_position_z[gl_InvocationID] = v_position_z[gl_InvocationID];
     tc_normal_curve[gl_InvocationID] = v_normal_curve[gl_InvocationID];
+    tc_speeds[gl_InvocationID] = v_speeds[gl_InvocationID];
     if (gl_InvocationID != 0) {
         return;
     }

@@ -5,6 +5,7 @@
 layout(isolines, equal_spacing) in;
 in vec4 tc_position_z[];
 in vec4 tc_normal_curve[];
+in vec2 tc_speeds[];
 patch in float tc_lambda;
 patch in float tc_fibers_per_ply;
 patch in float tc_yarn_level;
@@ -19,10 +20,12 @@ void main() {
     int ply = line / per_ply;
     int fiber = line % per_ply - 1;
     vec4 cp[4] = vec4[4](tc_position_z[0], tc_position_z[1], tc_position_z[2], tc_position_z[3]);
-    YarnVertex v = eval_yarn_vertex(cp, tc_normal_curve[1].xyz, tc_normal_curve[2].xyz, gl_TessCoord.x, ply, fiber);
+    // The rest pose's end speeds of this segment: z(t) of a material point is fixed in motion.
+    vec2 speeds = vec2(tc_speeds[1].x, tc_speeds[2].y);
+    YarnVertex v = eval_yarn_vertex(cp, tc_normal_curve[1].xyz, tc_normal_curve[2].xyz, speeds, gl_TessCoord.x, ply, fiber);
     if (tc_yarn_level > 0.5) {
         // Yarn-level LOD: one ribbon along the yarn center (kind 4).
-        v = eval_yarn_center(cp, tc_normal_curve[1].xyz, tc_normal_curve[2].xyz, gl_TessCoord.x);
+        v = eval_yarn_center(cp, tc_normal_curve[1].xyz, tc_normal_curve[2].xyz, speeds, gl_TessCoord.x);
     }
     te.position = v.position;
     te.tangent = v.tangent;

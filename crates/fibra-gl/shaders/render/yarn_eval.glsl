@@ -33,7 +33,9 @@ vec3 yarn_point(int ply, int fiber, float z, out int period, out uint kind) {
 }
 
 // The yarn center itself (the yarn-level LOD ribbon, kind 4).
-YarnVertex eval_yarn_center(vec4 cp[4], vec3 n1, vec3 n2, float t) {
+// `speeds`: the rest pose's |P'(0)|, |P'(1)| of the segment in yarn units (yarn_data.rs), so
+// z(t) is the rest pose's at every t (reference §3.6).
+YarnVertex eval_yarn_center(vec4 cp[4], vec3 n1, vec3 n2, vec2 speeds, float t) {
     vec3 m1, m2;
     catmull_rom_segment(cp[0].xyz, cp[1].xyz, cp[2].xyz, cp[3].xyz, yarn.knot_alpha, m1, m2);
     YarnVertex v;
@@ -44,11 +46,11 @@ YarnVertex eval_yarn_center(vec4 cp[4], vec3 n1, vec3 n2, float t) {
     v.ply = 0.0;
     v.radial = 0.8;
     v.offset = vec3(0.0);
-    v.z = segment_arc_length(t, cp[1].w, cp[2].w, length(m1) / yarn.yarn_scale, length(m2) / yarn.yarn_scale);
+    v.z = segment_arc_length(t, cp[1].w, cp[2].w, speeds.x, speeds.y);
     return v;
 }
 
-YarnVertex eval_yarn_vertex(vec4 cp[4], vec3 n1, vec3 n2, float t, int ply, int fiber) {
+YarnVertex eval_yarn_vertex(vec4 cp[4], vec3 n1, vec3 n2, vec2 speeds, float t, int ply, int fiber) {
     vec3 p0 = cp[0].xyz, p1 = cp[1].xyz, p2 = cp[2].xyz, p3 = cp[3].xyz;
     vec3 m1, m2;
     catmull_rom_segment(p0, p1, p2, p3, yarn.knot_alpha, m1, m2);
@@ -57,7 +59,7 @@ YarnVertex eval_yarn_vertex(vec4 cp[4], vec3 n1, vec3 n2, float t, int ply, int 
     vec3 T = unit_tangent(d, p2 - p1);
     vec3 N = frame_normal(n1, n2, T, t);
     vec3 B = cross(T, N);
-    float z = segment_arc_length(t, cp[1].w, cp[2].w, length(m1) / yarn.yarn_scale, length(m2) / yarn.yarn_scale);
+    float z = segment_arc_length(t, cp[1].w, cp[2].w, speeds.x, speeds.y);
     int period;
     uint kind;
     vec3 p = yarn_point(ply, fiber, z, period, kind);

@@ -2,8 +2,10 @@
 //! PNG sequence, a GIF or an MP4 (see `video`).
 //!
 //! How it works: one headless GL context, one off-screen target and one core texture serve
-//! every frame (the yarn type and seed do not change over an animation). A frame whose cloth
-//! differs from the last one uploads a new `YarnRenderer`; a camera-only sequence uploads once.
+//! every frame (the yarn type and seed do not change over an animation). The first frame
+//! uploads a `YarnRenderer`; a later frame whose cloth moved uploads only its control points
+//! (`YarnRenderer::set_pose`: positions and frames; the patches, fiber tables, core texture and
+//! colours stay); a camera-only sequence uploads once.
 //! Before the first frame the output's size is estimated and refused if it would not fit on
 //! the disk. Ctrl-C stops after the frame in progress: a PNG sequence keeps the frames already
 //! written, a video is removed (see `video::FrameWriter`).
@@ -203,14 +205,19 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
         }
         let next = next.or_else(|| pending.take());
         if let Some(c) = next {
-            drop(renderer.take());
-            renderer = Some(YarnRenderer::new(
-                &gl,
-                &c,
-                core_img(),
-                seq.colors,
-                yarn_program(&gl, None)?,
-            )?);
+            match renderer.as_mut() {
+                // Same curves and control points: only the control points are uploaded again.
+                Some(r) => r.set_pose(&c)?,
+                None => {
+                    renderer = Some(YarnRenderer::new(
+                        &gl,
+                        &c,
+                        core_img(),
+                        seq.colors,
+                        yarn_program(&gl, None)?,
+                    )?)
+                }
+            }
         }
         build_s += t0.elapsed().as_secs_f64();
         let r = renderer.as_ref().context("no cloth for the first frame")?;
