@@ -420,7 +420,8 @@ impl YarnRenderer {
             gl.bind_buffer(glow::ARRAY_BUFFER, None);
         }
         self.bounds = bounds;
-        let reach = 3.0 * (self.block.ply_radius + self.block.ply_half_width) * self.block.yarn_scale;
+        let reach =
+            3.0 * (self.block.ply_radius + self.block.ply_half_width) * self.block.yarn_scale;
         for (sphere, p) in self.patch_spheres.iter_mut().zip(&self.patch_ends) {
             let a = Vec3::from_array(vertices[p[0] as usize].position);
             let b = Vec3::from_array(vertices[p[1] as usize].position);

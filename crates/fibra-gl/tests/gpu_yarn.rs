@@ -114,7 +114,11 @@ fn gpu_fibers_equal_cpu_fibers() {
     // The last case moves the cloth after the upload (`set_pose`: only control points change).
     for (flyaways, moved) in [(false, false), (true, false), (true, true)] {
         let rest = small_cloth(flyaways);
-        let cloth = if moved { moved_cloth(&rest) } else { rest.clone() };
+        let cloth = if moved {
+            moved_cloth(&rest)
+        } else {
+            rest.clone()
+        };
         let program = yarn_program(&gl, Some(&VARYINGS)).unwrap();
         let (nd, dr) = dummy_core();
         let core = fibra_gl::CoreImages {
