@@ -17,6 +17,7 @@ use crate::yarn::noise::hash_u32;
 use crate::yarn::YarnConsts;
 use crate::ModelError;
 use glam::Vec3;
+use rayon::prelude::*;
 
 /// How a cloth is built.
 #[derive(Clone, Debug, PartialEq)]
@@ -174,9 +175,10 @@ impl Cloth {
                 ),
             });
         }
+        // Curve by curve in parallel (each is independent; the order of the result is kept).
         let curves = self
             .curves
-            .iter()
+            .par_iter()
             .zip(&self.source_index)
             .map(|(c, &i)| {
                 let (closed, pts) = raw[i];
