@@ -69,3 +69,30 @@ def test_blender_imports_the_usd_fibers_as_hair_curves(bpy_module, exported):
     # USD widths are diameters, Blender radii are halves of them, in the file's units.
     assert min(values) == pytest.approx(expected["radius"], rel=1e-5)
     assert max(values) == pytest.approx(expected["radius"], rel=1e-5)
+
+
+def test_blender_plays_the_time_sampled_usd_animation(bpy_module, exported):
+    """fibers_anim.usda (frames 0..=2, the fixture moved 0.3 along x a frame, as `fibra
+    generate` writes an animated input): Blender takes the frame range and moves the hair
+    curves with the frame (a cache modifier reads the time samples)."""
+    bpy = bpy_module
+    expected = json.loads((exported / "expected.json").read_text())
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    assert bpy.ops.wm.usd_import(filepath=str(exported / "fibers_anim.usda")) == {"FINISHED"}
+    scene = bpy.context.scene
+    assert (scene.frame_start, scene.frame_end) == (0, 2)
+    curves = [o for o in bpy.data.objects if o.type == "CURVES"]
+    assert len(curves) == 1, [(o.name, o.type) for o in bpy.data.objects]
+    first = []
+    for frame in (0, 1, 2):
+        scene.frame_set(frame)
+        evaluated = curves[0].evaluated_get(bpy.context.evaluated_depsgraph_get())
+        pts = [tuple(p.position) for p in evaluated.data.points]
+        assert len(pts) == expected["vertices"]
+        assert [len(c.points) for c in evaluated.data.curves] == expected["counts"]
+        if frame == 0:
+            first = pts
+            continue
+        for a, b in zip(first, pts):
+            assert b[0] - a[0] == pytest.approx(0.3 * frame, abs=1e-5)
+            assert (b[1], b[2]) == pytest.approx((a[1], a[2]), abs=1e-6)

@@ -91,15 +91,47 @@ def test_usd_opens_the_stage_and_sees_the_curves(exported, expected):
     np.testing.assert_allclose(np.array(computed), bound, rtol=1e-6, atol=1e-6)
 
 
+def test_usd_animation_has_time_sampled_points_and_extents(exported, expected):
+    """fibers_anim.usda: the fixture's fibers over frames 0..=2 at 12 fps, moved 0.3 along x a
+    frame (what `fibra generate` writes for an animated input)."""
+    need("pxr")
+    np = need("numpy")
+    from pxr import Usd, UsdGeom
+
+    stage = Usd.Stage.Open(str(exported / "fibers_anim.usda"))
+    assert stage is not None
+    assert (stage.GetStartTimeCode(), stage.GetEndTimeCode()) == (0, 2)
+    assert stage.GetTimeCodesPerSecond() == 12
+    assert stage.GetFramesPerSecond() == 12
+    curves = UsdGeom.BasisCurves(stage.GetDefaultPrim())
+    pts = curves.GetPointsAttr()
+    assert pts.GetTimeSamples() == [0.0, 1.0, 2.0]
+    assert list(curves.GetCurveVertexCountsAttr().Get()) == expected["counts"]
+    ref = obj_points(exported / "fibers.obj").astype(np.float64)
+    for t in range(3):
+        p = np.array(pts.Get(Usd.TimeCode(t)), dtype=np.float64)
+        assert p.shape == (expected["vertices"], 3)
+        np.testing.assert_allclose(p, ref + [0.3 * t, 0, 0], rtol=1e-6, atol=1e-6)
+        bound = np.array([p.min(axis=0) - expected["radius"], p.max(axis=0) + expected["radius"]])
+        authored = np.array(curves.GetExtentAttr().Get(Usd.TimeCode(t)), dtype=np.float64)
+        np.testing.assert_allclose(authored, bound, rtol=1e-6, atol=1e-6)
+        computed = UsdGeom.Boundable.ComputeExtentFromPlugins(curves, Usd.TimeCode(t))
+        np.testing.assert_allclose(np.array(computed), bound, rtol=1e-6, atol=1e-6)
+    # Between samples USD interpolates the points linearly.
+    mid = np.array(pts.Get(Usd.TimeCode(0.5)), dtype=np.float64)
+    np.testing.assert_allclose(mid, ref + [0.15, 0, 0], rtol=1e-5, atol=1e-5)
+
+
 def test_usd_validators_find_nothing_wrong(exported):
     need("pxr")
     from pxr import Usd, UsdValidation
 
     validators = UsdValidation.ValidationRegistry().GetOrLoadAllValidators()
     assert len(validators) > 0
-    stage = Usd.Stage.Open(str(exported / "fibers.usda"))
-    errors = UsdValidation.ValidationContext(validators).Validate(stage)
-    assert [f"{e.GetName()}: {e.GetMessage()}" for e in errors] == []
+    for name in ["fibers.usda", "fibers_anim.usda"]:
+        stage = Usd.Stage.Open(str(exported / name))
+        errors = UsdValidation.ValidationContext(validators).Validate(stage)
+        assert [f"{e.GetName()}: {e.GetMessage()}" for e in errors] == [], name
 
 
 def test_mitsuba_loads_the_scene_and_renders_the_fibers(exported, expected):

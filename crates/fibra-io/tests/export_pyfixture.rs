@@ -2,10 +2,12 @@
 //! Mitsuba. Ignored by default; the Python tests run it as
 //! `FIBRA_EXPORT_OUT=DIR cargo test -p fibra-io --test export_pyfixture -- --ignored`.
 //! It writes `fibers.{obj,ply,bcc,usda,txt,xml}` and `expected.json` (the input's counts and
-//! radius; the Python tests compute bounds themselves).
+//! radius; the Python tests compute bounds themselves), and `fibers_anim.usda`: the same fibers
+//! over the frames 0..=2 at 12 fps, shifted by 0.3 along x a frame (time-sampled points).
 
 use std::path::PathBuf;
 
+use fibra_io::export::usda::UsdaAnimSink;
 use fibra_io::export::{open_sink, ExportOptions, MitsubaOptions};
 
 /// Twelve helical fibers twisted around the Y axis: a short yarn, 2 units long.
@@ -58,6 +60,20 @@ fn write_fixture_files() {
         let summary = sink.finish().expect("finish");
         assert_eq!(summary.fibers, fibers.len() as u64);
     }
+    let mut anim = UsdaAnimSink::create(&out.join("fibers_anim.usda"), &opts, 0, 2, 12.0)
+        .expect("open the animation");
+    for t in 0..=2u64 {
+        anim.begin_frame(t).expect("frame");
+        for (points, radius) in &fibers {
+            let moved: Vec<[f32; 3]> = points
+                .iter()
+                .map(|p| [p[0] + 0.3 * t as f32, p[1], p[2]])
+                .collect();
+            anim.fiber(&moved, *radius).expect("valid");
+        }
+        anim.end_frame().expect("end frame");
+    }
+    anim.finish().expect("finish the animation");
     let counts: Vec<String> = fibers.iter().map(|f| f.0.len().to_string()).collect();
     let vertices: usize = fibers.iter().map(|f| f.0.len()).sum();
     let json = format!(

@@ -318,14 +318,31 @@ fn generate_writes_a_file_per_frame() {
         entries(&d.join("out")),
         ["g_00.obj", "g_01.obj", "g_02.obj"]
     );
+    // Without temporal coherence every frame is the export of its own file; with it (the
+    // default) only frame 0, the rest pose: later frames keep frame 0's fiber phases.
+    let mut a = vec![
+        "generate",
+        "anim/f_*.bcc",
+        "--no-coherence",
+        "-o",
+        "out/n_%02d.obj",
+    ];
+    a.extend_from_slice(&detail);
+    ok_in(d, &a);
     for k in 0..3 {
         let file = format!("anim/f_{k}.bcc");
         let mut a = vec!["generate", file.as_str(), "-o", "one.obj"];
         a.extend_from_slice(&detail);
         ok_in(d, &a);
+        let one = obj_body(&d.join("one.obj"));
         assert!(
-            obj_body(&d.join(format!("out/g_{k:02}.obj"))) == obj_body(&d.join("one.obj")),
-            "frame {k} is the export of its file"
+            obj_body(&d.join(format!("out/n_{k:02}.obj"))) == one,
+            "--no-coherence: frame {k} is the export of its file"
+        );
+        assert_eq!(
+            obj_body(&d.join(format!("out/g_{k:02}.obj"))) == one,
+            k == 0,
+            "coherent frame {k} against its file's export"
         );
     }
     assert!(obj_body(&d.join("out/g_00.obj")) != obj_body(&d.join("out/g_01.obj")));
@@ -370,4 +387,141 @@ fn generate_writes_a_file_per_frame() {
         &["3 frames", "would need about"],
     );
     assert!(!d.join("big_0.obj").exists());
+}
+
+/// The time samples of a `points.timeSamples` or `extent.timeSamples` block: (time, one
+/// string per `(x, y, z)` tuple).
+fn usda_samples(text: &str, key: &str) -> Vec<(u64, Vec<String>)> {
+    let start = text.find(key).unwrap_or_else(|| panic!("{key}")) + key.len();
+    let body = &text[start..start + text[start..].find("\n    }").unwrap()];
+    body.split("]")
+        .filter_map(|s| {
+            let (t, arr) = s.split_once(": [")?;
+            let t = t.trim_start_matches([',', '\n', ' ']).trim().parse().ok()?;
+            let tuples = arr
+                .split(')')
+                .filter_map(|p| p.split_once('(').map(|(_, v)| v.trim().to_string()))
+                .collect();
+            Some((t, tuples))
+        })
+        .collect()
+}
+
+#[test]
+fn generate_writes_one_time_sampled_usd_of_an_animation() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    sample_knit(d, "base.bcc", 4, 3);
+    let detail = ["--fibers-per-ply", "2", "--yarn-radius", "0.16"];
+    let mut a = vec![
+        "generate",
+        "base.bcc",
+        "--animate",
+        "wave",
+        "--frames",
+        "3",
+        "--fps",
+        "12",
+        "-o",
+        "anim.usda",
+    ];
+    a.extend_from_slice(&detail);
+    ok_in(d, &a);
+    assert_eq!(
+        entries(d),
+        ["anim.usda", "base.bcc"],
+        "one file, nothing left beside it"
+    );
+    let text = std::fs::read_to_string(d.join("anim.usda")).unwrap();
+    for want in [
+        "startTimeCode = 0\n",
+        "endTimeCode = 2\n",
+        "timeCodesPerSecond = 12\n",
+        "framesPerSecond = 12\n",
+    ] {
+        assert!(text.contains(want), "{want:?}");
+    }
+    let counts = common::usda_counts_of_animation(&text);
+    let total: usize = counts.iter().sum();
+    let samples = usda_samples(&text, "point3f[] points.timeSamples = {");
+    assert_eq!(samples.iter().map(|s| s.0).collect::<Vec<_>>(), [0, 1, 2]);
+    for (t, pts) in &samples {
+        assert_eq!(
+            pts.len(),
+            total,
+            "frame {t}: every frame has the first's vertices"
+        );
+    }
+    assert!(
+        samples[0].1 != samples[1].1 && samples[1].1 != samples[2].1,
+        "the points move"
+    );
+    let extents = usda_samples(&text, "float3[] extent.timeSamples = {");
+    assert_eq!(extents.len(), 3);
+    assert!(extents.iter().all(|(_, e)| e.len() == 2));
+    // Each sample is that frame's export on its own (the same vertices, the same text).
+    let mut a = vec![
+        "generate",
+        "base.bcc",
+        "--animate",
+        "wave",
+        "--frames",
+        "3",
+        "--frame-range",
+        "1..2",
+        "-o",
+        "f_%d.obj",
+    ];
+    a.extend_from_slice(&detail);
+    ok_in(d, &a);
+    let obj: Vec<String> = std::fs::read_to_string(d.join("f_1.obj"))
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|v| v.split(' ').collect::<Vec<_>>().join(", "))
+        .collect();
+    assert!(obj == samples[1].1, "sample 1 is frame 1's export");
+    // A BCC sequence and a range: time codes are the frame numbers.
+    std::fs::create_dir(d.join("anim")).unwrap();
+    for k in 0..3 {
+        shifted(
+            d,
+            &d.join("base.bcc"),
+            &format!("anim/f_{k}.bcc"),
+            k,
+            false,
+            false,
+        );
+    }
+    let mut a = vec![
+        "generate",
+        "anim",
+        "--frame-range",
+        "1..3",
+        "-o",
+        "seq.usda",
+    ];
+    a.extend_from_slice(&detail);
+    ok_in(d, &a);
+    let text = std::fs::read_to_string(d.join("seq.usda")).unwrap();
+    assert!(text.contains("startTimeCode = 1\n") && text.contains("endTimeCode = 2\n"));
+    let samples = usda_samples(&text, "point3f[] points.timeSamples = {");
+    assert_eq!(samples.iter().map(|s| s.0).collect::<Vec<_>>(), [1, 2]);
+    // Without coherence the vertex counts change as the yarns stretch: refused in one line,
+    // and no file is left.
+    let mut a = vec![
+        "generate",
+        "base.bcc",
+        "--animate",
+        "stretch",
+        "--frames",
+        "3",
+        "--no-coherence",
+        "-o",
+        "bad.usda",
+    ];
+    a.extend_from_slice(&detail);
+    let out = run_in(d, &a);
+    assert_one_line_error(&out, "counts change", &["frame 1", "vertices", "bad.usda"]);
+    assert!(!d.join("bad.usda").exists());
 }

@@ -7,6 +7,7 @@ use crate::progress;
 use crate::video::{frame_pattern, pattern_path};
 use anyhow::{bail, Context, Result};
 use fibra_gen::{generate, GenOptions, GenStats};
+use fibra_io::export::usda::UsdaAnimSink;
 use fibra_io::export::{open_sink, CountingSink, ExportOptions, FiberSink};
 use fibra_model::cloth::Cloth;
 use std::path::{Path, PathBuf};
@@ -19,7 +20,8 @@ pub struct Args {
     /// quoted glob ('anim/frame_*.bcc') or a printf pattern (anim/frame_%04d.bcc).
     pub model: PathBuf,
     /// Output: .obj, .ply, .bcc, .usda, or .txt (Mitsuba 3 curves, with a scene .xml beside it).
-    /// An animation writes one file per frame: give a pattern such as out/frame_%04d.obj.
+    /// An animation writes one .usda file with time-sampled points (out/anim.usda), or one file
+    /// per frame: give a pattern such as out/frame_%04d.obj.
     #[arg(short, long, required_unless_present = "count")]
     pub output: Option<PathBuf>,
     #[command(flatten)]
@@ -27,6 +29,9 @@ pub struct Args {
     /// The number of frames of --animate (default 48).
     #[arg(long)]
     pub frames: Option<u64>,
+    /// Frames per second of a time-sampled USD animation (its timeCodesPerSecond).
+    #[arg(long, default_value_t = 24.0)]
+    pub fps: f32,
     /// Write only frames A to B-1 of an animation (`A..B`, `A..`).
     #[arg(long, value_name = "A..B")]
     pub frame_range: Option<String>,
@@ -119,6 +124,12 @@ fn run_sequence(a: &Args, opts: &GenOptions, mut m: Motion) -> Result<()> {
         let sink = Box::new(CountingSink::default());
         return write_fibers(&m.first, opts, sink, None);
     };
+    let usda = out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("usda"));
+    if usda && frame_pattern(out).is_none() {
+        return write_usd_animation(a, opts, m, range, out);
+    }
     let pat = frame_pattern(out).with_context(|| {
         format!(
             "an animation of {n} frames writes a file per frame: give a pattern such as frame_%04d.{}, not {}",
@@ -163,6 +174,78 @@ fn run_sequence(a: &Args, opts: &GenOptions, mut m: Motion) -> Result<()> {
             )
         })?;
     }
+    Ok(())
+}
+
+/// An animation into one `.usda` stage whose points are time-sampled, one sample per frame
+/// (time code = frame number; `--fps` sets timeCodesPerSecond). Every frame has the first
+/// frame's fibers and vertex counts: with temporal coherence the samples sit at the rest pose's
+/// arc lengths, so the counts do not change as the yarns stretch (`--no-coherence` may break
+/// this, and is then refused naming the frame).
+fn write_usd_animation(
+    a: &Args,
+    opts: &GenOptions,
+    mut m: Motion,
+    range: std::ops::Range<u64>,
+    out: &Path,
+) -> Result<()> {
+    let vertices = estimate_vertices(&m.first, opts);
+    let count = range.end - range.start;
+    crate::disk::check_fits(
+        out,
+        estimate_bytes(out, vertices).saturating_mul(count),
+        &format!("{count} frames of about {vertices} fiber vertices"),
+    )?;
+    // Ctrl-C is caught before the temporary output exists (see progress::interrupted).
+    let stop = progress::interrupted();
+    let export = ExportOptions {
+        up_dimension: m.up,
+        info: format!(
+            "fibra generate {} frames {}..{} yarn {} seed {}",
+            a.model.display(),
+            range.start,
+            range.end,
+            m.first.params.name,
+            a.cloth.yarn.seed
+        ),
+        ..Default::default()
+    };
+    let mut sink =
+        UsdaAnimSink::create(out, &export, range.start, range.end - 1, a.fps).map_err(load::io)?;
+    let bar = progress::bar(count, "frames");
+    let start = Instant::now();
+    let mut per_frame = GenStats::default();
+    for i in 0..range.end {
+        if let Some(c) = m.frames.cloth(i)? {
+            m.first = c;
+        }
+        if i < range.start {
+            continue;
+        }
+        sink.begin_frame(i).map_err(load::io)?;
+        per_frame = generate(&m.first, opts, &|_, _| {}, |p: &[[f32; 3]], r| {
+            if stop.load(Ordering::Relaxed) {
+                bail!("interrupted");
+            }
+            sink.fiber(p, r).map_err(load::io)
+        })
+        .context("no file written")?;
+        sink.end_frame().map_err(load::io)?;
+        bar.inc(1);
+    }
+    let summary = sink.finish().map_err(load::io)?;
+    bar.finish_and_clear();
+    eprintln!(
+        "wrote {} ({} bytes): {count} frames as time samples {}..={} at {} fps, {} polylines and {} vertices a frame, in {:.2} s",
+        out.display(),
+        summary.bytes,
+        range.start,
+        range.end - 1,
+        a.fps,
+        per_frame.polylines,
+        per_frame.vertices,
+        start.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 

@@ -263,3 +263,19 @@ pub fn knit_sample(dir: &Path) -> PathBuf {
     ok_in(dir, &["sample", "knit", "-o", "knit.bcc"]);
     dir.join("knit.bcc")
 }
+
+/// Per-curve point counts of a time-sampled `.usda` animation (its widths checked against them).
+pub fn usda_counts_of_animation(text: &str) -> Vec<usize> {
+    let array = |key: &str| -> &str {
+        let start = text.find(key).unwrap_or_else(|| panic!("{key}")) + key.len();
+        let len = text[start..].find(']').unwrap();
+        &text[start..start + len]
+    };
+    let counts: Vec<usize> = array("int[] curveVertexCounts = [")
+        .split(',')
+        .map(|s| s.trim().parse().unwrap())
+        .collect();
+    let widths = array("float[] widths = [").split(',').count();
+    assert_eq!(counts.iter().sum::<usize>(), widths, "USDA widths");
+    counts
+}
