@@ -525,3 +525,46 @@ fn generate_writes_one_time_sampled_usd_of_an_animation() {
     assert_one_line_error(&out, "counts change", &["frame 1", "vertices", "bad.usda"]);
     assert!(!d.join("bad.usda").exists());
 }
+
+#[test]
+fn rest_pose_file_sets_the_phases_and_must_match_the_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    sample_knit(d, "base.bcc", 4, 3);
+    sample_knit(d, "other.bcc", 3, 3);
+    shifted(d, &d.join("base.bcc"), "bent.bcc", 2, false, false);
+    let detail = ["--fibers-per-ply", "2", "--yarn-radius", "0.16"];
+    let gen = |extra: &[&str], out: &str| {
+        let mut a = vec!["generate", "base.bcc", "--animate", "bend", "--frames", "3"];
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["--frame-range", "1..2", "-o", out]);
+        a.extend_from_slice(&detail);
+        ok_in(d, &a);
+    };
+    gen(&[], "a_%d.obj");
+    // The undeformed model is the default rest pose: naming it changes nothing.
+    gen(&["--rest", "base.bcc"], "b_%d.obj");
+    assert!(obj_body(&d.join("a_1.obj")) == obj_body(&d.join("b_1.obj")));
+    // Another rest pose: other arc lengths, so other fiber phases on the same frame.
+    gen(&["--rest", "bent.bcc"], "c_%d.obj");
+    assert!(obj_body(&d.join("a_1.obj")) != obj_body(&d.join("c_1.obj")));
+    let out = run_in(
+        d,
+        &[
+            "generate",
+            "base.bcc",
+            "--animate",
+            "bend",
+            "--rest",
+            "other.bcc",
+            "-o",
+            "x.usda",
+        ],
+    );
+    assert_one_line_error(
+        &out,
+        "rest topology",
+        &["rest pose", "other.bcc", "frame 0"],
+    );
+    assert!(!d.join("x.usda").exists());
+}
