@@ -146,6 +146,27 @@ pub fn frame_normal(n0: Vec3, n1: Vec3, tangent: Vec3, t: f32) -> Vec3 {
 /// neighbourhood is a straight line (the rotation about it is unseen) towards the smallest
 /// rotation, and moves a well-posed answer by ~1e-9 only. In f64, by Jacobi sweeps.
 pub fn fit_rotation(from: &[Vec3], to: &[Vec3], t_from: Vec3, t_to: Vec3) -> DQuat {
+    let mut basis = IDENTITY4;
+    fit_rotation_from(from, to, t_from, t_to, &mut basis)
+}
+
+const IDENTITY4: [[f64; 4]; 4] = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
+
+/// [`fit_rotation`] with the Jacobi sweeps started from `basis` (rows: orthonormal vectors,
+/// e.g. the eigenvectors of the neighbouring point's fit, which are close, so one or two sweeps
+/// finish); `basis` is left holding this fit's eigenvectors. The answer is the same to ~1e-13.
+pub fn fit_rotation_from(
+    from: &[Vec3],
+    to: &[Vec3],
+    t_from: Vec3,
+    t_to: Vec3,
+    basis: &mut [[f64; 4]; 4],
+) -> DQuat {
     let k = from.len().min(to.len());
     let mean = |v: &[Vec3]| v[..k].iter().map(|p| p.as_dvec3()).sum::<DVec3>() / k.max(1) as f64;
     let (cf, ct) = (mean(from), mean(to));
@@ -173,7 +194,8 @@ pub fn fit_rotation(from: &[Vec3], to: &[Vec3], t_from: Vec3, t_to: Vec3) -> DQu
         [sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz],
     ];
     n[0][0] += 1e-9 * (spread + w);
-    let (values, vectors) = jacobi_eigen4(n);
+    let (values, vectors) = jacobi_eigen4(n, *basis);
+    *basis = vectors;
     let best = (0..4)
         .max_by(|&a, &b| values[a].total_cmp(&values[b]))
         .unwrap_or(0);
@@ -188,11 +210,21 @@ pub fn fit_rotation(from: &[Vec3], to: &[Vec3], t_from: Vec3, t_to: Vec3) -> DQu
 }
 
 /// Eigenvalues and unit eigenvectors (`vectors[i]` belongs to `values[i]`) of a symmetric 4×4
-/// matrix by cyclic Jacobi rotations (Golub & Van Loan, "Matrix Computations", §8.5).
-fn jacobi_eigen4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
-    let mut v = [[0.0f64; 4]; 4];
-    for (i, row) in v.iter_mut().enumerate() {
-        row[i] = 1.0;
+/// matrix by cyclic Jacobi rotations (Golub & Van Loan, "Matrix Computations", §8.5), started
+/// in the orthonormal basis `start` (rows): the sweeps diagonalize `start · m · startᵀ`.
+fn jacobi_eigen4(m: [[f64; 4]; 4], start: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
+    let mut v = start;
+    let mut a = [[0.0f64; 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            let mut sum = 0.0;
+            for k in 0..4 {
+                for l in 0..4 {
+                    sum += v[i][k] * m[k][l] * v[j][l];
+                }
+            }
+            a[i][j] = sum;
+        }
     }
     for _ in 0..50 {
         let off: f64 = (0..4)
@@ -200,7 +232,7 @@ fn jacobi_eigen4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
             .map(|(p, q)| a[p][q] * a[p][q])
             .sum();
         let scale: f64 = (0..4).map(|i| a[i][i] * a[i][i]).sum::<f64>() + off;
-        if off <= 1e-32 * scale || off == 0.0 {
+        if off <= 1e-26 * scale || off == 0.0 {
             break;
         }
         for p in 0..4 {
@@ -249,6 +281,8 @@ pub fn transport_normals(
 ) -> Vec<Vec3> {
     let n = points.len();
     let (mut from, mut to) = (Vec::with_capacity(5), Vec::with_capacity(5));
+    // Neighbouring fits are alike: each one's Jacobi sweeps start from the last one's basis.
+    let mut basis = IDENTITY4;
     (0..n)
         .map(|i| {
             from.clear();
@@ -265,7 +299,7 @@ pub fn transport_normals(
                 from.push(prev[j]);
                 to.push(points[j]);
             }
-            let q = fit_rotation(&from, &to, prev_tangents[i], tangents[i]);
+            let q = fit_rotation_from(&from, &to, prev_tangents[i], tangents[i], &mut basis);
             let r = (q * prev_normals[i].as_dvec3()).as_vec3();
             orthonormalize(r, tangents[i])
         })
