@@ -58,8 +58,14 @@ fn rigid_motion_of_model_camera_and_light_gives_the_same_image() {
             ..Default::default()
         },
     );
-    let settings = RenderSettings::default();
-    let (before, _) = render_frame(&r, &cam, &settings, size).unwrap();
+    let plain = RenderSettings::default();
+    let shadowed = RenderSettings {
+        shadows: true,
+        self_shadows: true,
+        ..RenderSettings::default()
+    };
+    let (before, _) = render_frame(&r, &cam, &plain, size).unwrap();
+    let (before_shadowed, _) = render_frame(&r, &cam, &shadowed, size).unwrap();
 
     // Twelve frames of a turn about a tilted axis and a shift, each posed from the one before.
     let axis = Vec3::new(0.3, 0.8, 0.5).normalize();
@@ -84,29 +90,42 @@ fn rigid_motion_of_model_camera_and_light_gives_the_same_image() {
     r.set_pose(&cloth).unwrap();
     let q = Quat::from_axis_angle(axis, angle);
     // The model moved but not the camera: a different picture (the test can fail).
-    let (unmoved_camera, _) = render_frame(&r, &cam, &settings, size).unwrap();
+    let (unmoved_camera, _) = render_frame(&r, &cam, &plain, size).unwrap();
     let moved_cam = Camera {
         eye: q * cam.eye + shift,
         target: q * cam.target + shift,
         up: q * cam.up,
         ..cam
     };
-    let moved_settings = RenderSettings {
-        light_direction: q * settings.light_direction,
-        ..settings.clone()
+    let moved = |s: &RenderSettings| RenderSettings {
+        light_direction: q * s.light_direction,
+        ..s.clone()
     };
-    let (after, _) = render_frame(&r, &moved_cam, &moved_settings, size).unwrap();
+    let (after, _) = render_frame(&r, &moved_cam, &moved(&plain), size).unwrap();
+    let (after_shadowed, _) = render_frame(&r, &moved_cam, &moved(&shadowed), size).unwrap();
     save("motion_rigid_before", size, &before);
     save("motion_rigid_after", size, &after);
-    let d = mean_abs_diff(&before, &after);
+    save("motion_rigid_shadowed_after", size, &after_shadowed);
     let other = mean_abs_diff(&before, &unmoved_camera);
-    println!("rigid motion: mean |Δ| {d:.4}/255 per channel (model moved alone: {other:.2}/255)");
     assert!(
         other > 5.0,
         "moving the model alone must change the picture: {other}"
     );
-    assert!(
-        d <= 0.5,
-        "model, camera and light moved together change the picture by {d:.3}/255 per channel"
-    );
+    // With shadows the shadow map is framed on the moved cloth, with its own axes, so its
+    // texels fall elsewhere: the same bound must hold.
+    for (what, a, b) in [
+        ("default", &before, &after),
+        (
+            "shadow map and self-shadows",
+            &before_shadowed,
+            &after_shadowed,
+        ),
+    ] {
+        let d = mean_abs_diff(a, b);
+        println!("rigid motion, {what}: mean |Δ| {d:.4}/255 per channel (model moved alone: {other:.2}/255)");
+        assert!(
+            d <= 0.5,
+            "{what}: model, camera and light moved together change the picture by {d:.3}/255 per channel"
+        );
+    }
 }
