@@ -195,7 +195,7 @@ impl Cloth {
             curves,
             source_index: self.source_index.clone(),
             params: self.params.clone(),
-            consts: self.consts.clone(),
+            consts: self.consts,
             table: self.table.clone(),
             yarn_radius: self.yarn_radius,
             radius_source: self.radius_source,

@@ -212,6 +212,7 @@ pub fn fit_rotation_from(
 /// Eigenvalues and unit eigenvectors (`vectors[i]` belongs to `values[i]`) of a symmetric 4×4
 /// matrix by cyclic Jacobi rotations (Golub & Van Loan, "Matrix Computations", §8.5), started
 /// in the orthonormal basis `start` (rows): the sweeps diagonalize `start · m · startᵀ`.
+#[allow(clippy::needless_range_loop)] // the (p, q) rotations read clearest as index arithmetic
 fn jacobi_eigen4(m: [[f64; 4]; 4], start: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
     let mut v = start;
     let mut a = [[0.0f64; 4]; 4];
