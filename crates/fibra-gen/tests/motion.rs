@@ -168,14 +168,22 @@ fn a_still_model_is_its_own_rest_pose() {
     let shape = swatch();
     let c = rest(&shape);
     let same = c.posed(&raw(&shape)).unwrap();
-    let (a, b) = (fibers(&c), fibers(&same));
-    assert_eq!(a.len(), b.len());
-    for (fa, fb) in a.iter().zip(&b) {
-        assert_eq!(fa.len(), fb.len());
-        for (va, vb) in fa.iter().zip(fb) {
-            let d = (Vec3::from_array(*va) - Vec3::from_array(*vb)).length();
-            assert!(d < 1e-6, "a pose equal to the rest moves a vertex by {d}");
-        }
+    assert!(
+        fibers(&c) == fibers(&same),
+        "a pose equal to the rest moves nothing"
+    );
+    // Half the swatch still, half moved: the still curves keep every fiber bit for bit.
+    let mut half = shape.clone();
+    for p in &mut half[0].1 {
+        p[2] += 0.05 * p[0].sin();
+    }
+    let part = c.posed(&raw(&half)).unwrap();
+    for (k, (a, b)) in c.curves.iter().zip(&part.curves).enumerate() {
+        assert_eq!(
+            a.normals == b.normals,
+            k > 0,
+            "curve {k}: frames kept exactly iff it did not move"
+        );
     }
 }
 

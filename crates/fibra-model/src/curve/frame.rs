@@ -271,7 +271,8 @@ fn jacobi_eigen4(m: [[f64; 4]; 4], start: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]
 /// The normals of a curve moved from `prev` (points, unit tangents, normals) to `points` with
 /// unit tangents `tangents`: each normal turned by [`fit_rotation`] of its neighbourhood
 /// `i−2 … i+2` (wrapped for `closed` curves, cut at the ends of open ones) and made ⟂ to its
-/// new tangent. One normal per point (no closing copy).
+/// new tangent; a point whose neighbourhood did not move keeps its normal bit for bit. One
+/// normal per point (no closing copy).
 pub fn transport_normals(
     prev: &[Vec3],
     prev_tangents: &[Vec3],
@@ -299,6 +300,10 @@ pub fn transport_normals(
                 };
                 from.push(prev[j]);
                 to.push(points[j]);
+            }
+            if from == to && prev_tangents[i] == tangents[i] {
+                // A neighbourhood that did not move keeps its normal exactly.
+                return prev_normals[i];
             }
             let q = fit_rotation_from(&from, &to, prev_tangents[i], tangents[i], &mut basis);
             let r = (q * prev_normals[i].as_dvec3()).as_vec3();
