@@ -106,6 +106,10 @@ fn rigid_motion_moves_every_fiber_vertex_rigidly() {
         }
     }
     let r = f64::from(rest_cloth.yarn_radius);
+    println!(
+        "rigid motion: {count} fiber vertices, worst {:.2e} yarn radii from the rigid map",
+        worst / r
+    );
     assert!(count > 10_000, "{count} vertices");
     assert!(
         worst <= 1e-5 * r,
