@@ -39,7 +39,8 @@ pub struct Args {
     pub cloth: ClothArgs,
     #[command(flatten)]
     pub view: ViewArgs,
-    /// Print patches drawn, fiber segments generated and GPU time.
+    /// Print patches drawn, fiber segments generated and GPU time (a sequence: each frame's
+    /// times).
     #[arg(long)]
     pub stats: bool,
     /// A still: render this many frames and report the mean time (benchmarks). An
@@ -460,6 +461,7 @@ pub fn run(a: Args) -> Result<()> {
             colors: &colors,
             fps: a.fps,
             range,
+            stats: a.stats,
         };
         return sequence::render(seq, &a.output);
     }
@@ -477,6 +479,7 @@ pub fn run(a: Args) -> Result<()> {
             colors: &colors,
             fps: a.fps,
             range,
+            stats: a.stats,
         };
         return sequence::render(seq, &a.output);
     }

@@ -99,6 +99,8 @@ pub struct Sequence<'a> {
     pub colors: &'a [[f32; 3]],
     pub fps: f32,
     pub range: Option<FrameRange>,
+    /// Print each frame's times (cloth build and upload, render, encode) on stderr.
+    pub stats: bool,
 }
 
 /// The number of frames of a sequence: the camera's and the animation's must agree.
@@ -226,6 +228,16 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
         let t2 = Instant::now();
         writer.frame(i, &rgba)?;
         encode_s += t2.elapsed().as_secs_f64();
+        if seq.stats {
+            bar.suspend(|| {
+                eprintln!(
+                    "frame {i}: cloth {:.3} s, render {:.3} s, encode {:.3} s",
+                    (t1 - t0).as_secs_f64(),
+                    (t2 - t1).as_secs_f64(),
+                    t2.elapsed().as_secs_f64()
+                )
+            });
+        }
         done += 1;
         bar.inc(1);
         if stop.load(Ordering::SeqCst) && i + 1 < range.end {
