@@ -7,12 +7,14 @@
 //! on the [`Worker`] thread; the finished cloth is uploaded on this thread, which owns the
 //! context. A scripted run (`frames`) counts only *settled* frames (a cloth on screen, nothing
 //! building), applies its `--set` changes after the first, and writes its screenshot on the
-//! last.
+//! last. An animation ([`Anim`], see [`crate::player`]) asks the worker for the player's
+//! frame; the frame on screen is the last one built, and its camera is that frame's.
 
 use crate::frame::{self, GpuScene, Viewport};
 use crate::input::{Command, Controls};
 use crate::orbit::Orbit;
-use crate::scene::{Built, Job, Model, Worker, YarnSetup};
+use crate::player::{CameraPath, Player, Recording, SinkFactory};
+use crate::scene::{Built, Frames, Job, Model, Worker, YarnSetup};
 use crate::ui::{self, Action, Stats, UiState};
 use crate::window::GlWindow;
 use crate::{RunReport, ViewerError, ViewerOptions};
@@ -72,8 +74,42 @@ struct Script {
     gpu_ms: f64,
 }
 
+/// An animation being played.
+pub(crate) struct Anim {
+    pub(crate) player: Player,
+    /// The moving cloth (`None`: only the camera moves).
+    frames: Option<Arc<Frames>>,
+    camera: Option<CameraPath>,
+    sink: Option<SinkFactory>,
+    /// Frame 0's box and up axis: every frame's camera is framed on it.
+    bounds: Option<(glam::Vec3, glam::Vec3, u8)>,
+    /// The frame on screen.
+    shown: Option<u64>,
+    /// The frame the worker is building.
+    requested: Option<u64>,
+    last_tick: Option<Instant>,
+    pub(crate) recording: Option<Recording>,
+    /// Frames recorded by the last recording that finished.
+    recorded: u64,
+}
+
+impl Anim {
+    /// The frame that should be on screen: the recording's next, else the player's.
+    fn wanted(&self) -> u64 {
+        self.recording
+            .as_ref()
+            .map_or_else(|| self.player.frame(), |r| r.next)
+    }
+
+    /// Whether the frame on screen is the one wanted.
+    fn on_target(&self) -> bool {
+        self.shown == Some(self.wanted())
+    }
+}
+
 pub(crate) struct App {
     opts: ViewerOptions,
+    pub(crate) anim: Option<Anim>,
     ui: UiState,
     stats: Stats,
     orbit: Orbit,
@@ -100,11 +136,55 @@ pub(crate) struct App {
     pub(crate) report: RunReport,
 }
 
+/// The top-left `size` of a `width`-wide RGBA8 image.
+fn crop(rgba: &[u8], width: u32, size: (u32, u32)) -> Vec<u8> {
+    let (row, keep) = (width as usize * 4, size.0 as usize * 4);
+    rgba.chunks_exact(row)
+        .take(size.1 as usize)
+        .flat_map(|r| &r[..keep])
+        .copied()
+        .collect()
+}
+
 impl App {
-    pub(crate) fn new(opts: ViewerOptions) -> Result<App, ViewerError> {
+    pub(crate) fn new(mut opts: ViewerOptions) -> Result<App, ViewerError> {
         let model = Arc::new(opts.model.clone());
         let mut worker = Worker::new();
-        worker.submit(Job::Build(Arc::clone(&model), opts.setup.clone()))?;
+        let anim = opts.animation.take().map(|a| {
+            let mut player = Player::new(a.range.clone(), a.fps);
+            player.seek(opts.start_frame);
+            player.playing = opts.play;
+            Anim {
+                player,
+                frames: a.cloth.map(|source| {
+                    Arc::new(Frames {
+                        source: std::sync::Mutex::new(source),
+                        setup: opts.setup.clone(),
+                    })
+                }),
+                camera: a.camera,
+                sink: a.sink,
+                bounds: a.bounds,
+                shown: None,
+                requested: None,
+                last_tick: None,
+                recording: opts
+                    .record
+                    .clone()
+                    .map(|p| Recording::new(p, a.range.clone(), false)),
+                recorded: 0,
+            }
+        });
+        match anim
+            .as_ref()
+            .and_then(|a| a.frames.clone().map(|f| (f, a.wanted())))
+        {
+            Some((frames, k)) => {
+                let job = Job::Frame(Arc::clone(&model), frames, k, opts.setup.clone());
+                worker.submit(job)?;
+            }
+            None => worker.submit(Job::Build(Arc::clone(&model), opts.setup.clone()))?,
+        }
         let ui = UiState {
             setup: opts.setup.clone(),
             settings: opts.settings.clone(),
@@ -123,6 +203,16 @@ impl App {
                 .screenshot_size
                 .unwrap_or((opts.width * 2, opts.height * 2)),
             message: None,
+            player: None,
+            record_path: opts
+                .record
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_else(|| {
+                    let p = crate::player::next_free_name(Path::new("."), "mp4");
+                    p.display().to_string()
+                }),
+            recording: None,
         };
         let script = opts.frames.map(|frames| Script {
             frames,
@@ -157,6 +247,7 @@ impl App {
             fatal: None,
             report: RunReport::default(),
             opts,
+            anim,
         })
     }
 
@@ -165,6 +256,7 @@ impl App {
             && !self.worker.busy()
             && self.pending.is_none()
             && self.ready.is_none()
+            && self.anim.as_ref().is_none_or(Anim::on_target)
     }
 
     fn message(&mut self, text: impl Into<String>, is_error: bool) {
@@ -191,6 +283,7 @@ impl App {
             Action::Screenshot => self.screenshot = true,
             Action::Frame => self.orbit.frame_model(),
             Action::Reset => self.orbit.reset(),
+            Action::Record(path) => self.start_recording(path),
             Action::Vsync => {
                 if let Some(Err(e)) = self.gfx.as_ref().map(|g| g.win.set_vsync(self.ui.vsync)) {
                     self.message(format!("the driver refused the swap interval: {e}"), true);
@@ -211,6 +304,15 @@ impl App {
                 self.apply(Action::Vsync);
             }
             Command::TogglePanel => self.ui.show_panel = !self.ui.show_panel,
+            Command::TogglePlay | Command::StepBack | Command::StepForward => {
+                if let Some(a) = self.anim.as_mut().filter(|a| a.recording.is_none()) {
+                    match c {
+                        Command::TogglePlay => a.player.toggle(),
+                        Command::StepBack => a.player.step(-1),
+                        _ => a.player.step(1),
+                    }
+                }
+            }
             Command::Quit => el.exit(),
         }
         self.redraw = true;
@@ -241,10 +343,17 @@ impl App {
         let due = self.pending.as_ref().is_some_and(|(_, t)| now - *t >= wait);
         if due && !self.loading {
             if let Some((setup, _)) = self.pending.take() {
-                if let Err(e) = self
-                    .worker
-                    .submit(Job::Build(Arc::clone(&self.model), setup))
-                {
+                let model = Arc::clone(&self.model);
+                let job = match self.anim.as_mut() {
+                    Some(a) if a.frames.is_some() => {
+                        let k = a.wanted();
+                        a.requested = Some(k);
+                        let frames = a.frames.clone().expect("checked");
+                        Job::Frame(model, frames, k, setup)
+                    }
+                    _ => Job::Build(model, setup),
+                };
+                if let Err(e) = self.worker.submit(job) {
                     self.message(e.to_string(), true);
                 }
             }
@@ -264,8 +373,8 @@ impl App {
         let Some(g) = self.gfx.as_mut() else {
             return Ok(());
         };
-        let (lo, hi, up) = (built.lo, built.hi, built.model.up_dimension);
-        let (model, took) = (Arc::clone(&built.model), built.took);
+        let (mut lo, mut hi, mut up) = (built.lo, built.hi, built.model.up_dimension);
+        let (model, took, frame) = (Arc::clone(&built.model), built.took, built.frame);
         let warnings = built.cloth.warnings.join("; ");
         match GpuScene::upload(&g.win.gl, built, &self.ui.colors) {
             Ok(s) => g.scene = Some(s),
@@ -279,6 +388,18 @@ impl App {
                 .window
                 .set_title(&format!("fibra view — {}", model.name));
         }
+        match self.anim.as_mut() {
+            // A still model opened while an animation played ends the animation.
+            Some(a) if frame.is_none() && a.frames.is_some() => self.anim = None,
+            Some(a) => {
+                a.shown = frame.or(a.shown);
+                // Every frame is framed on frame 0's box, as `fibra render` frames a sequence.
+                if let Some(b) = a.bounds {
+                    (lo, hi, up) = b;
+                }
+            }
+            None => {}
+        }
         self.orbit.set_bounds(lo, hi, up);
         if std::mem::take(&mut self.reframe) {
             self.orbit.frame_model();
@@ -288,6 +409,10 @@ impl App {
         self.stats.build_ms = took.as_secs_f64() * 1e3;
         self.model = model;
         let note = format!("built {} in {:.0} ms", self.model.name, self.stats.build_ms);
+        let note = match frame {
+            Some(k) => format!("frame {k}: {note}"),
+            None => note,
+        };
         self.message(
             if warnings.is_empty() {
                 note
@@ -297,6 +422,134 @@ impl App {
             false,
         );
         Ok(())
+    }
+
+    /// Advance the player and ask for the frame it wants; `true` when a redraw is due.
+    fn tick_animation(&mut self, now: Instant) -> bool {
+        let Some(a) = self.anim.as_mut() else {
+            return false;
+        };
+        let dt = a.last_tick.map_or(0.0, |t| (now - t).as_secs_f64());
+        a.last_tick = Some(now);
+        if a.recording.is_none() {
+            a.player.tick(dt);
+        }
+        let k = a.wanted();
+        match &a.frames {
+            None => {
+                let moved = a.shown != Some(k);
+                a.shown = Some(k);
+                moved
+            }
+            Some(frames) => {
+                if a.shown != Some(k) && a.requested != Some(k) && !self.loading {
+                    let job = Job::Frame(
+                        Arc::clone(&self.model),
+                        Arc::clone(frames),
+                        k,
+                        self.ui.setup.clone(),
+                    );
+                    match self.worker.submit(job) {
+                        Ok(()) => a.requested = Some(k),
+                        Err(e) => {
+                            self.message(e.to_string(), true);
+                        }
+                    }
+                }
+                false
+            }
+        }
+    }
+
+    /// The camera of the frame on screen.
+    fn camera(&self, orbit: &Orbit) -> fibra_gl::Camera {
+        match self.anim.as_ref() {
+            Some(Anim {
+                camera: Some(path),
+                shown: Some(k),
+                ..
+            }) => {
+                let (lo, hi, up) = orbit.bounds();
+                path(*k, &orbit.framing, lo, hi, up)
+            }
+            _ => orbit.camera(),
+        }
+    }
+
+    /// Start recording the animation's range to `path`.
+    fn start_recording(&mut self, path: PathBuf) {
+        let Some(a) = self.anim.as_mut() else {
+            return self.message("nothing moves: a recording needs an animation", true);
+        };
+        if a.sink.is_none() {
+            return self.message("this viewer was started without a video writer", true);
+        }
+        let was = a.player.playing;
+        a.player.playing = false;
+        a.recording = Some(Recording::new(path, a.player.range.clone(), was));
+    }
+
+    /// Hand the pixels of the frame on screen to the recording; finish it after the last.
+    fn record(&mut self, (w, h): (u32, u32), rgba: Vec<u8>) -> Result<(), ViewerError> {
+        let Some(a) = self.anim.as_mut() else {
+            return Ok(());
+        };
+        let fps = a.player.fps;
+        let (Some(rec), Some(factory)) = (a.recording.as_mut(), a.sink.as_ref()) else {
+            return Ok(());
+        };
+        // H.264 in yuv420p wants even sides: the last odd column or row is left out.
+        let (ew, eh) = (w & !1, h & !1);
+        let rgba = crop(&rgba, w, (ew, eh));
+        let step = (|| -> Result<bool, String> {
+            match rec.size {
+                None => {
+                    rec.sink = Some(factory(&rec.path, ew, eh, fps)?);
+                    rec.size = Some((ew, eh));
+                }
+                Some(s) if s != (ew, eh) => {
+                    return Err(format!(
+                        "the view changed size from {}x{} to {ew}x{eh} during the recording",
+                        s.0, s.1
+                    ))
+                }
+                Some(_) => {}
+            }
+            let sink = rec.sink.as_mut().ok_or("the recording is closed")?;
+            sink.frame(rec.next, &rgba)?;
+            rec.next += 1;
+            Ok(rec.next >= rec.end)
+        })();
+        let done = match step {
+            Ok(false) => return Ok(()),
+            Ok(true) => rec
+                .sink
+                .take()
+                .map_or(Ok(()), |s| s.finish())
+                .map(|()| rec.end - rec.start),
+            Err(e) => Err(e),
+        };
+        let rec = a.recording.take().expect("recording");
+        a.player.playing = rec.was_playing;
+        let scripted = self.opts.record.is_some();
+        match done {
+            Ok(n) => {
+                a.recorded = n;
+                self.message(
+                    format!("recorded {n} frames to {}", rec.path.display()),
+                    false,
+                );
+                Ok(())
+            }
+            Err(e) => {
+                let e = format!("recording {}: {e}; nothing written", rec.path.display());
+                if scripted {
+                    return Err(ViewerError::BadParam(e));
+                }
+                self.message(e, true);
+                Ok(())
+            }
+        }
     }
 
     /// A scripted run cannot go on without a cloth; an interactive one keeps the old one.

@@ -39,6 +39,11 @@ pub enum Command {
     ToggleVsync,
     /// Tab: show/hide the panel.
     TogglePanel,
+    /// Space: play/pause an animation.
+    TogglePlay,
+    /// `,` / `.`: one animation frame back / on.
+    StepBack,
+    StepForward,
     /// Escape: quit.
     Quit,
 }
@@ -49,11 +54,14 @@ pub fn command_for_key(key: &Key) -> Option<Command> {
         Key::Named(NamedKey::Home) => Some(Command::Reset),
         Key::Named(NamedKey::Tab) => Some(Command::TogglePanel),
         Key::Named(NamedKey::Escape) => Some(Command::Quit),
+        Key::Named(NamedKey::Space) => Some(Command::TogglePlay),
         Key::Character(c) => match c.to_lowercase().as_str() {
             "f" => Some(Command::Frame),
             "r" => Some(Command::Reload),
             "p" => Some(Command::Screenshot),
             "v" => Some(Command::ToggleVsync),
+            "," => Some(Command::StepBack),
+            "." => Some(Command::StepForward),
             _ => None,
         },
         _ => None,

@@ -9,6 +9,7 @@
 //! - [`scene`]: models, yarn setups and the background cloth builder.
 //! - [`params`]: the table of yarn parameters shared by the panel and `--set KEY=VALUE`.
 //! - [`orbit`] and [`input`]: the camera and its controls.
+//! - [`player`]: playing an animation (play, pause, scrub, speed, loop) and recording it.
 //! - `frame`, `window`, `ui`, `app`: drawing, the GL window, the panel, the event loop.
 //!
 //! Scripted runs ([`ViewerOptions::frames`]) draw a number of frames in a real window, write
@@ -20,11 +21,13 @@ mod frame;
 pub mod input;
 pub mod orbit;
 pub mod params;
+pub mod player;
 pub mod scene;
 mod ui;
 mod window;
 
 pub use error::ViewerError;
+pub use player::{Animation, ClothSource, FrameSink, Player};
 pub use scene::{Model, YarnSetup};
 
 use fibra_gl::{Framing, RenderSettings};
@@ -33,7 +36,7 @@ use winit::event_loop::EventLoop;
 use winit::platform::x11::EventLoopBuilderExtX11;
 
 /// What to show and how.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct ViewerOptions {
     pub model: Model,
     pub setup: YarnSetup,
@@ -57,6 +60,14 @@ pub struct ViewerOptions {
     pub screenshot_size: Option<(u32, u32)>,
     /// `KEY=VALUE` yarn changes a scripted run makes after its first frame, as the panel does.
     pub sets: Vec<(String, String)>,
+    /// An animation to play (a moving model and/or camera); `None`: a still.
+    pub animation: Option<Animation>,
+    /// The animation's first frame shown.
+    pub start_frame: u64,
+    /// Start playing (else paused on `start_frame`).
+    pub play: bool,
+    /// Record the animation's range to this file (PNG pattern, .gif, .mp4), then exit.
+    pub record: Option<PathBuf>,
 }
 
 /// What a run measured.
@@ -88,6 +99,28 @@ fn check(o: &ViewerOptions) -> Result<(), ViewerError> {
     }
     if !o.sets.is_empty() && o.frames.is_none_or(|f| f < 2) {
         return bad("`--set` changes need a scripted run of 2 or more frames".into());
+    }
+    if let Some(a) = &o.animation {
+        if a.range.start >= a.range.end || a.range.end > a.frames {
+            return bad(format!(
+                "the frame range {}..{} is outside the animation's {} frames",
+                a.range.start, a.range.end, a.frames
+            ));
+        }
+        if !a.range.contains(&o.start_frame) {
+            return bad(format!(
+                "the first frame shown ({}) is outside the frames played ({}..{})",
+                o.start_frame, a.range.start, a.range.end
+            ));
+        }
+        if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 240.0) {
+            return bad(format!("--fps must be a number in (0, 240], got {}", a.fps));
+        }
+    }
+    if o.record.is_some() && o.animation.as_ref().is_none_or(|a| a.sink.is_none()) {
+        return bad(
+            "a recording needs an animation (--animate, a sequence or a camera path)".into(),
+        );
     }
     let mut probe = o.setup.clone();
     for (k, v) in &o.sets {

@@ -38,6 +38,11 @@ impl Orbit {
     }
 
     /// The camera of the current view.
+    /// The model's box and up axis.
+    pub fn bounds(&self) -> (Vec3, Vec3, u8) {
+        (self.lo, self.hi, self.up_dimension)
+    }
+
     pub fn camera(&self) -> Camera {
         Camera::frame(self.lo, self.hi, self.up_dimension, &self.framing)
     }

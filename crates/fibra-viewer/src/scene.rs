@@ -8,6 +8,7 @@
 //! [`Worker::poll`] hands back only the result of the newest job submitted. The GPU upload
 //! (`YarnRenderer::new`) stays on the UI thread, which owns the GL context.
 
+use crate::player::ClothSource;
 use crate::ViewerError;
 use fibra_gen::core_texture::{cached_core_texture, CoreTexture, CoreTextureOptions};
 use fibra_gl::yarn_block::max_real_fibers_per_ply;
@@ -17,7 +18,7 @@ use fibra_model::YarnParams;
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver, Sender};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -125,6 +126,8 @@ pub struct Built {
     pub hi: Vec3,
     /// CPU time of the build.
     pub took: Duration,
+    /// The animation frame this cloth is (`None`: a still model).
+    pub frame: Option<u64>,
 }
 
 /// Build the cloth of `model` with `setup` and its core-fiber texture.
@@ -136,6 +139,17 @@ pub fn build(model: Arc<Model>, setup: &YarnSetup) -> Result<Built, ViewerError>
         setup.params.clone(),
         &setup.cloth_options(&model),
     )?;
+    Ok(finish(model, setup, cloth, start, None))
+}
+
+/// The core texture and bounds of a built `cloth`.
+fn finish(
+    model: Arc<Model>,
+    setup: &YarnSetup,
+    cloth: Cloth,
+    start: Instant,
+    frame: Option<u64>,
+) -> Built {
     let real = max_real_fibers_per_ply(cloth.params.ply_count, cloth.params.fibers_per_ply);
     let opts = CoreTextureOptions {
         first_inner: real,
@@ -144,7 +158,7 @@ pub fn build(model: Arc<Model>, setup: &YarnSetup) -> Result<Built, ViewerError>
     // The cache key must carry the seed the fiber table was drawn with.
     let core = cached_core_texture(&cloth.params, setup.seed, &cloth.table, &opts);
     let (lo, hi) = fibra_gl::frame::cloth_bounds(&cloth);
-    Ok(Built {
+    Built {
         model,
         setup: setup.clone(),
         cloth,
@@ -152,7 +166,60 @@ pub fn build(model: Arc<Model>, setup: &YarnSetup) -> Result<Built, ViewerError>
         lo,
         hi,
         took: start.elapsed(),
-    })
+        frame,
+    }
+}
+
+/// An animation's frames: where they come from and the setup they are built with.
+pub struct Frames {
+    pub source: Mutex<Box<dyn ClothSource>>,
+    /// The setup the source builds with; a panel change rebuilds its cloths with the new one.
+    pub setup: YarnSetup,
+}
+
+impl std::fmt::Debug for Frames {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Frames")
+            .field("setup", &self.setup)
+            .finish()
+    }
+}
+
+/// Build frame `index` of an animation with `setup`: the source's own cloth when `setup` is
+/// the one it builds with (so the frame is exactly `fibra render`'s), else its control points
+/// rebuilt with the panel's yarn (at the frame's yarn radius, scaled).
+pub fn build_frame(
+    model: Arc<Model>,
+    frames: &Frames,
+    index: u64,
+    setup: &YarnSetup,
+) -> Result<Built, ViewerError> {
+    let start = Instant::now();
+    setup.check()?;
+    let cloth = frames
+        .source
+        .lock()
+        .map_err(|_| ViewerError::WorkerGone)?
+        .cloth(index)
+        .map_err(|e| ViewerError::BadParam(format!("frame {index}: {e}")))?;
+    let cloth = if *setup == frames.setup {
+        cloth
+    } else {
+        let points: Vec<(bool, Vec<[f32; 3]>)> = cloth
+            .curves
+            .iter()
+            .map(|c| (c.closed, c.points.iter().map(|p| p.to_array()).collect()))
+            .collect();
+        let raw: Vec<(bool, &[[f32; 3]])> =
+            points.iter().map(|(c, p)| (*c, p.as_slice())).collect();
+        let opts = ClothOptions {
+            seed: setup.seed,
+            yarn_radius: Some(setup.yarn_radius.unwrap_or(cloth.yarn_radius) * setup.radius_scale),
+            parameterization: setup.parameterization,
+        };
+        Cloth::new(&raw, setup.params.clone(), &opts)?
+    };
+    Ok(finish(model, setup, cloth, start, Some(index)))
 }
 
 /// Work for the background thread.
@@ -162,12 +229,15 @@ pub enum Job {
     Build(Arc<Model>, YarnSetup),
     /// Read a model file, then build it.
     Load(PathBuf, YarnSetup),
+    /// Build frame `index` of an animation of the model.
+    Frame(Arc<Model>, Arc<Frames>, u64, YarnSetup),
 }
 
 fn run_job(job: Job) -> Result<Built, ViewerError> {
     match job {
         Job::Build(model, setup) => build(model, &setup),
         Job::Load(path, setup) => build(Arc::new(Model::load(&path)?), &setup),
+        Job::Frame(model, frames, index, setup) => build_frame(model, &frames, index, &setup),
     }
 }
 

@@ -7,6 +7,7 @@
 //! same checked path `--set KEY=VALUE` takes.
 
 use crate::params::{self, ParamKind, ParamSpec, PARAMS};
+use crate::player::{Player, SPEEDS};
 use crate::scene::YarnSetup;
 use egui::{Color32, RichText};
 use fibra_gl::RenderSettings;
@@ -32,6 +33,12 @@ pub struct UiState {
     pub shot_size: (u32, u32),
     /// The last message and whether it is an error.
     pub message: Option<(String, bool)>,
+    /// The animation's player, edited by the panel (`None`: a still).
+    pub player: Option<Player>,
+    /// Where the Record button writes (a PNG pattern, .gif or .mp4).
+    pub record_path: String,
+    /// A recording in progress: (frames done, frames in all).
+    pub recording: Option<(u64, u64)>,
 }
 
 /// What the overlay shows.
@@ -74,6 +81,8 @@ pub enum Action {
     Reset,
     /// Apply `UiState::vsync`.
     Vsync,
+    /// Record the animation's range to this file.
+    Record(PathBuf),
 }
 
 /// The side panel; returns what it asks the viewer to do.
@@ -85,6 +94,7 @@ pub fn panel(ctx: &egui::Context, s: &mut UiState) -> Vec<Action> {
         .show(ctx, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 model_section(ui, s, &mut out);
+                playback_section(ui, s, &mut out);
                 yarn_section(ui, s, &mut out);
                 render_section(ui, s, &mut out);
                 view_section(ui, s, &mut out);
@@ -117,6 +127,58 @@ fn model_section(ui: &mut egui::Ui, s: &mut UiState, out: &mut Vec<Action>) {
         }
         ui.label("or drop a file on the window");
     });
+}
+
+/// Play, pause, step, the frame slider, speed, loop and the recording (animations only).
+fn playback_section(ui: &mut egui::Ui, s: &mut UiState, out: &mut Vec<Action>) {
+    let Some(p) = s.player.as_mut() else {
+        return;
+    };
+    ui.separator();
+    ui.heading("Animation");
+    ui.horizontal(|ui| {
+        if ui.button("⏮").on_hover_text("one frame back (,)").clicked() {
+            p.step(-1);
+        }
+        let label = if p.playing { "Pause" } else { "Play" };
+        if ui.button(label).on_hover_text("Space").clicked() {
+            p.toggle();
+        }
+        if ui.button("⏭").on_hover_text("one frame on (.)").clicked() {
+            p.step(1);
+        }
+        ui.checkbox(&mut p.looping, "loop");
+    });
+    let mut k = p.frame();
+    let range = p.range.start..=p.range.end - 1;
+    if ui
+        .add(egui::Slider::new(&mut k, range).text("frame"))
+        .changed()
+    {
+        p.seek(k);
+    }
+    egui::ComboBox::from_label("speed")
+        .selected_text(format!("{}×", p.speed))
+        .show_ui(ui, |ui| {
+            for v in SPEEDS {
+                ui.selectable_value(&mut p.speed, v, format!("{v}×"));
+            }
+        });
+    ui.label(format!("{} fps at 1×", p.fps));
+    match s.recording {
+        Some((done, all)) => {
+            ui.label(format!("recording frame {done} of {all}…"));
+        }
+        None => {
+            ui.horizontal(|ui| {
+                let hint = "out.mp4, out.gif or out/%04d.png";
+                ui.add(egui::TextEdit::singleline(&mut s.record_path).hint_text(hint));
+                if ui.button("Record").clicked() {
+                    out.push(Action::Record(PathBuf::from(s.record_path.trim())));
+                }
+            });
+        }
+    }
 }
 
 fn yarn_section(ui: &mut egui::Ui, s: &mut UiState, out: &mut Vec<Action>) {
@@ -323,7 +385,7 @@ fn view_section(ui: &mut egui::Ui, s: &mut UiState, out: &mut Vec<Action>) {
     }
     ui.label(
         "left drag orbit · right/middle or shift drag pan · wheel zoom · arrows orbit · \
-         shift+arrows pan · +/− zoom · Tab panel · Esc quit",
+         shift+arrows pan · +/− zoom · Space play/pause · , . step · Tab panel · Esc quit",
     );
 }
 

@@ -215,3 +215,181 @@ fn bad_set_keys_fail_before_a_window_opens() {
         assert_one_line_error(&o, set, &[named]);
     }
 }
+
+/// The headless frames `range` (`A..B`) of a sequence `fibra render` draws with `anim`.
+fn render_frames(
+    dir: &Path,
+    name: &str,
+    anim: &[&str],
+    range: std::ops::Range<u64>,
+) -> Vec<Vec<u8>> {
+    let pattern = dir.join(format!("{name}_%04d.png"));
+    let o = fibra()
+        .arg("render")
+        .args(CAMERA)
+        .args(size_args(WINDOW))
+        .args(anim)
+        .args(["--frame-range", &format!("{}..{}", range.start, range.end)])
+        .arg("-o")
+        .arg(&pattern)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "fibra render: {}", texts(&o).1);
+    range
+        .map(|k| {
+            fibra_gl::read_png(&dir.join(format!("{name}_{k:04}.png")))
+                .unwrap()
+                .2
+        })
+        .collect()
+}
+
+/// A `fibra view` run of an animation: `extra` says what it does and when it stops.
+fn view_anim(x: &Xvfb, anim: &[&str], extra: &[&str]) -> String {
+    let o = fibra()
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .arg("view")
+        .args(CAMERA)
+        .args(size_args(WINDOW))
+        .args(["--no-vsync", "--no-panel"])
+        .args(anim)
+        .args(extra)
+        .output()
+        .unwrap();
+    let stderr = texts(&o).1;
+    assert!(o.status.success(), "fibra view: {stderr}");
+    eprintln!("{}", stderr.trim_end());
+    stderr
+}
+
+#[test]
+fn the_window_shows_frame_k_as_the_headless_render_of_frame_k() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    // A moving model, a moving camera, and both.
+    let wave = ["--animate", "wave", "--frames", "8"];
+    let turn = ["--turntable", "8"];
+    let both = ["--animate", "twist", "--turntable", "8"];
+    for (what, anim, k) in [
+        ("wave", &wave[..], 5),
+        ("turntable", &turn[..], 3),
+        ("twist+turntable", &both[..], 6),
+    ] {
+        let headless = render_frames(dir.path(), what, anim, 0..k + 1);
+        let shot = dir.path().join(format!("{what}_window.png"));
+        let at = k.to_string();
+        let extra = [
+            "--at",
+            &at,
+            "--quit-after",
+            "2",
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ];
+        view_anim(&x, anim, &extra);
+        let (w, h, window) = fibra_gl::read_png(&shot).unwrap();
+        assert_eq!((w, h), WINDOW);
+        compare(
+            &format!("{what}: window frame {k} vs headless frame {k}"),
+            &window,
+            &headless[k as usize],
+        );
+        // Frame k is not frame 0: the test would see a viewer that ignored the animation.
+        let moved = fibra_gl::mean_abs_diff(&window, &headless[0]);
+        eprintln!("{what}: window frame {k} vs headless frame 0: {moved:.2}/255");
+        assert!(
+            moved > 2.0,
+            "{what}: frame {k} looks like frame 0 ({moved})"
+        );
+    }
+}
+
+#[test]
+fn a_recording_is_every_frame_shown() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let anim = [
+        "--animate",
+        "bend",
+        "--turntable",
+        "6",
+        "--frame-range",
+        "1..5",
+    ];
+    // A PNG pattern: each recorded frame is the headless frame of the same number.
+    let pattern = dir.path().join("rec_%04d.png");
+    let err = view_anim(&x, &anim, &["--record", pattern.to_str().unwrap()]);
+    assert!(err.contains("recorded 4 frames"), "{err}");
+    let headless = render_frames(dir.path(), "bend", &anim[..4], 0..6);
+    let mut names = common::entries(dir.path());
+    names.retain(|n| n.starts_with("rec_"));
+    assert_eq!(
+        names,
+        [
+            "rec_0001.png",
+            "rec_0002.png",
+            "rec_0003.png",
+            "rec_0004.png"
+        ]
+    );
+    for k in 1..5 {
+        let (w, h, rec) = fibra_gl::read_png(&dir.path().join(format!("rec_{k:04}.png"))).unwrap();
+        assert_eq!((w, h), WINDOW);
+        compare(
+            &format!("recorded frame {k} vs headless"),
+            &rec,
+            &headless[k],
+        );
+    }
+    // A GIF decodes back to the range's frame count at the view's size.
+    let gif = dir.path().join("rec.gif");
+    view_anim(&x, &anim, &["--record", gif.to_str().unwrap()]);
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut d = opts.read_info(std::fs::File::open(&gif).unwrap()).unwrap();
+    let (w, h) = (d.width(), d.height());
+    let mut frames = Vec::new();
+    while let Some(f) = d.read_next_frame().unwrap() {
+        frames.push(f.buffer.to_vec());
+    }
+    assert_eq!(
+        (u32::from(w), u32::from(h), frames.len()),
+        (WINDOW.0, WINDOW.1, 4)
+    );
+    // Palette quantisation only: the first GIF frame is the first recorded PNG, nearly.
+    let first = fibra_gl::read_png(&dir.path().join("rec_0001.png"))
+        .unwrap()
+        .2;
+    let diff = fibra_gl::mean_abs_diff(&frames[0], &first);
+    eprintln!("GIF frame 0 vs PNG: {diff:.2}/255");
+    assert!(diff < 4.0, "{diff}");
+}
+
+#[test]
+fn bad_animation_requests_fail_before_a_window_opens() {
+    for (args, named) in [
+        (&["--record", "x.gif"][..], "--record"),
+        (
+            &["--animate", "wave", "--frames", "8", "--at", "9"][..],
+            "9",
+        ),
+        (
+            &["--turntable", "8", "--frame-range", "2..20"][..],
+            "--frame-range",
+        ),
+        (
+            &["--animate", "wave", "--turntable", "8", "--frames", "6"][..],
+            "8",
+        ),
+        (&["--animate", "wave", "--record", "x.png"][..], "pattern"),
+    ] {
+        let o = fibra()
+            .env_remove("DISPLAY")
+            .arg("view")
+            .args(args)
+            .output()
+            .unwrap();
+        assert_one_line_error(&o, &args.join(" "), &[named]);
+    }
+}

@@ -82,7 +82,14 @@ impl ApplicationHandler for App {
         if self.ready.is_none() {
             self.ready = self.worker.poll();
         }
+        self.redraw |= self.tick_animation(now);
         let busy = self.worker.busy() || self.pending.is_some() || self.recolor.is_some();
+        // While an animation plays, wake up once a frame (or to poll its builds).
+        let playing = self.anim.as_ref().and_then(|a| {
+            let rate = f64::from(a.player.fps * a.player.speed.abs());
+            (a.player.playing || a.recording.is_some())
+                .then(|| Duration::from_secs_f64((1.0 / rate.max(1.0)).min(POLL.as_secs_f64())))
+        });
         let every_frame = self.script.is_some() || self.ui.continuous || self.controls.active();
         if every_frame || self.redraw || self.ready.is_some() {
             self.redraw = false;
@@ -92,6 +99,8 @@ impl ApplicationHandler for App {
         }
         el.set_control_flow(if every_frame {
             ControlFlow::Poll
+        } else if let Some(wait) = playing {
+            ControlFlow::WaitUntil(now + wait)
         } else if busy {
             ControlFlow::WaitUntil(now + POLL)
         } else {
@@ -130,7 +139,17 @@ impl App {
             .script
             .as_ref()
             .is_some_and(|s| settled && s.counted + 1 >= s.frames);
-        let actions = self.draw(last)?;
+        let recording = settled && self.anim.as_ref().is_some_and(|a| a.recording.is_some());
+        let (actions, shown) = self.draw(last, recording)?;
+        if let Some((size, rgba)) = shown {
+            self.record(size, rgba)?;
+            if self.opts.record.is_some()
+                && self.anim.as_ref().is_some_and(|a| a.recording.is_none())
+            {
+                self.report.frames = self.anim.as_ref().map_or(0, |a| a.recorded as u32);
+                el.exit();
+            }
+        }
         for a in actions {
             self.apply(a);
         }
@@ -153,22 +172,32 @@ impl App {
         Ok(())
     }
 
-    /// Draw one frame; `last` takes the scripted run's screenshot.
-    fn draw(&mut self, last: bool) -> Result<Vec<Action>, ViewerError> {
+    /// Draw one frame; `last` takes the scripted run's screenshot, `record` returns the
+    /// scene's pixels as shown (for the recording).
+    #[allow(clippy::type_complexity)]
+    fn draw(
+        &mut self,
+        last: bool,
+        record: bool,
+    ) -> Result<(Vec<Action>, Option<((u32, u32), Vec<u8>)>), ViewerError> {
         let (actions, view) = self.run_ui()?;
         self.panel_px = view.x;
+        self.orbit
+            .set_aspect(view.width as f32 / view.height as f32);
+        let camera = self.camera(&self.orbit);
         let g = self
             .gfx
             .as_mut()
             .ok_or(ViewerError::Window("no window".into()))?;
         g.target.resize(view.width, view.height)?;
-        self.orbit
-            .set_aspect(view.width as f32 / view.height as f32);
-        let camera = self.orbit.camera();
         let gl = Arc::clone(&g.win.gl);
         let (scene, settings) = (g.scene.as_ref(), &self.ui.settings);
         let yarn = frame::draw_scene(&gl, &g.target, scene, &camera, settings, &mut g.queries)?;
         frame::blit_to_window(&gl, &g.target, view);
+        let shown = match record {
+            true => Some(((view.width, view.height), frame::read_window(&gl, view)?)),
+            false => None,
+        };
         // A scripted run writes a screenshot only when it was given a path.
         let scripted_shot = last && self.opts.screenshot.is_some();
         let shot = (scripted_shot || std::mem::take(&mut self.screenshot))
@@ -186,7 +215,7 @@ impl App {
             Some(Ok(p)) => self.message(format!("wrote {}", p.display()), false),
             None => {}
         }
-        Ok(actions)
+        Ok((actions, shown))
     }
 
     /// Lay out the panel and overlay; returns the panel's actions and where the scene goes.
@@ -195,6 +224,11 @@ impl App {
             .gfx
             .as_mut()
             .ok_or(ViewerError::Window("no window".into()))?;
+        // The panel edits a copy of the player; it goes back after the panel ran (not while
+        // recording, which steps the frames itself).
+        let recording = self.anim.as_ref().and_then(|a| a.recording.as_ref());
+        self.ui.recording = recording.map(|r| (r.next - r.start, r.end - r.start));
+        self.ui.player = self.anim.as_ref().map(|a| a.player.clone());
         let (ui, stats) = (&mut self.ui, &self.stats);
         let mut actions = Vec::new();
         let mut panel_px = 0;
@@ -207,6 +241,12 @@ impl App {
             ui::overlay(ctx, stats);
         });
         self.redraw |= g.egui.egui_ctx.has_requested_repaint();
+        if let (Some(a), Some(p)) = (self.anim.as_mut(), self.ui.player.take()) {
+            if a.recording.is_none() && a.player != p {
+                a.player = p;
+                self.redraw = true;
+            }
+        }
         Ok((actions, Viewport::beside_panel(g.win.size(), panel_px)))
     }
 
@@ -253,7 +293,7 @@ impl App {
             let img = frame::render_image(
                 &g.win.gl,
                 scene,
-                &orbit.camera(),
+                &self.camera(&orbit),
                 size,
                 self.opts.msaa,
                 settings,
@@ -304,8 +344,5 @@ impl App {
 
 /// `fibra-view-NNN.png` in `dir`, the first that does not exist.
 fn next_free_name(dir: &Path) -> PathBuf {
-    (1..)
-        .map(|n| dir.join(format!("fibra-view-{n:03}.png")))
-        .find(|p| !p.exists())
-        .unwrap_or_else(|| dir.join("fibra-view.png"))
+    crate::player::next_free_name(dir, "png")
 }

@@ -68,8 +68,8 @@ impl FrameRange {
     }
 }
 
-/// The cloth of each frame.
-pub trait ClothFrames {
+/// The cloth of each frame (`Send`: the viewer builds frames on its worker thread).
+pub trait ClothFrames: Send {
     /// The number of frames (`None`: a still model, any number).
     fn frames(&self) -> Option<u64>;
     /// The cloth of frame `i`; `None` when it is the same as the frame before's.

@@ -1,13 +1,24 @@
 //! `fibra view [MODEL]`: the interactive viewer (cargo feature `viewer`, on by default).
+//!
+//! It takes `fibra render`'s animation and camera options (`--animate`, sequences of frames,
+//! `--turntable`, `--dolly`, `--camera-path`, `--fps`, `--frame-range`) and hands the viewer
+//! the same per-frame cloths (`animate::motion`) and cameras (`CameraMotion::camera`) that
+//! `fibra render` draws, and the same video writer (`video::FrameWriter`) for recordings.
 
+use crate::animate::{self, AnimArgs};
+use crate::camera_path::{Base, CameraArgs, CameraMotion};
 use crate::cmd::render::ViewArgs;
 use crate::cmd::sample::sample_file;
+use crate::cmd::sequence::{self, parse_frame_range, ClothFrames};
 use crate::load::{self, ClothArgs};
-use anyhow::Result;
+use crate::video::{FrameWriter, OutputKind};
+use anyhow::{bail, Result};
 use fibra_gl::Framing;
+use fibra_model::cloth::Cloth;
 use fibra_model::samples::SampleKind;
-use fibra_viewer::{Model, ViewerOptions, YarnSetup};
-use std::path::PathBuf;
+use fibra_viewer::player::SinkFactory;
+use fibra_viewer::{Animation, ClothSource, FrameSink, Model, ViewerOptions, YarnSetup};
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -18,9 +29,34 @@ pub struct Args {
     /// --width/--height are the window's size.
     #[command(flatten)]
     pub view: ViewArgs,
-    /// Draw this many frames in the window, then exit (scripted runs and benchmarks).
+    /// A still: draw this many frames in the window, then exit (scripted runs and
+    /// benchmarks). An animation: its number of frames (as `fibra render`).
     #[arg(long)]
     pub frames: Option<u32>,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+    #[command(flatten)]
+    pub anim: AnimArgs,
+    /// Frames per second of playback at 1× (and of recordings; the time step of
+    /// --camera-path).
+    #[arg(long, default_value_t = 24.0)]
+    pub fps: f32,
+    /// Play only frames A to B-1 of the sequence (`A..B`, `A..` to the end).
+    #[arg(long, value_name = "A..B")]
+    pub frame_range: Option<String>,
+    /// An animation: show this frame first, paused (default: the range's first, playing).
+    #[arg(long, value_name = "FRAME")]
+    pub at: Option<u64>,
+    /// An animation: start paused (Space plays).
+    #[arg(long)]
+    pub paused: bool,
+    /// An animation: record every frame of the range as shown in the window to a PNG
+    /// pattern (out/%04d.png), a .gif or an .mp4, then exit.
+    #[arg(long, value_name = "FILE")]
+    pub record: Option<PathBuf>,
+    /// An animation: draw this many frames in the window, then exit (scripted runs).
+    #[arg(long, value_name = "N")]
+    pub quit_after: Option<u32>,
     /// Screenshot PNG: written after the last of --frames; otherwise where the P key writes.
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
@@ -90,9 +126,152 @@ fn model(
     })
 }
 
+/// An animation's frames for the viewer's build thread.
+struct Source(Box<dyn ClothFrames>, Option<Cloth>);
+
+impl ClothSource for Source {
+    fn cloth(&mut self, i: u64) -> Result<Cloth, String> {
+        // `None` is "the same as the frame before's".
+        match self.0.cloth(i).map_err(|e| format!("{e:#}"))? {
+            Some(c) => {
+                self.1 = Some(c.clone());
+                Ok(c)
+            }
+            None => self.1.clone().ok_or_else(|| "no cloth".to_string()),
+        }
+    }
+}
+
+/// A recording through `fibra render`'s video writer.
+struct Writer(FrameWriter);
+
+impl FrameSink for Writer {
+    fn frame(&mut self, i: u64, rgba: &[u8]) -> Result<(), String> {
+        self.0.frame(i, rgba).map_err(|e| format!("{e:#}"))
+    }
+    fn finish(self: Box<Self>) -> Result<(), String> {
+        self.0.finish().map(|_| ()).map_err(|e| format!("{e:#}"))
+    }
+}
+
+/// Opens recordings of `count` frames, refusing them up front when they would not fit.
+fn sink(count: u64) -> SinkFactory {
+    Box::new(move |path: &Path, w, h, fps| {
+        let open = || -> Result<Box<dyn FrameSink>> {
+            let kind = OutputKind::of(path)?;
+            if kind == OutputKind::Png && count > 1 {
+                bail!("{count} frames need a PNG pattern such as out/%04d.png, or a .gif or .mp4");
+            }
+            let what = format!("{count} frames of {w}x{h}");
+            crate::disk::check_fits(path, kind.estimate_bytes(w, h, count), &what)?;
+            Ok(Box::new(Writer(FrameWriter::create(path, w, h, fps)?)))
+        };
+        open().map_err(|e| format!("{e:#}"))
+    })
+}
+
+/// What moves and how many frames, from `fibra render`'s options; `None` for a still.
+type Moving = (
+    Animation,
+    Option<(String, u8, crate::cmd::render::ModelColors)>,
+);
+
+fn animation(a: &Args) -> Result<Option<Moving>> {
+    let motion = a.camera.motion()?;
+    let anim_frames = a.frames.map(u64::from).or(motion.frames(a.fps));
+    let moving = animate::motion(a.model.as_deref(), &a.cloth, &a.anim, anim_frames)?;
+    if moving.is_none() && motion == CameraMotion::Fixed {
+        if a.record.is_some() || a.at.is_some() || a.frame_range.is_some() || a.paused {
+            bail!("--record, --at, --paused and --frame-range need an animation (--animate, a sequence of frames or a camera path)");
+        }
+        return Ok(None);
+    }
+    if a.quit_after == Some(0) {
+        bail!("--quit-after must be at least 1");
+    }
+    let n = sequence::frame_count(
+        motion.frames(a.fps),
+        moving.as_ref().and_then(|m| m.frames.frames()),
+    )?;
+    if n == 0 {
+        bail!("the sequence has no frames");
+    }
+    let range = match a.frame_range.as_deref() {
+        Some(r) => parse_frame_range(r)
+            .map_err(|e| anyhow::anyhow!("--frame-range: {e}"))?
+            .clip(n)?,
+        None => 0..n,
+    };
+    let count = range.end - range.start;
+    if let Some(out) = &a.record {
+        // Refused up front, at the window's size (the view is at most that).
+        let kind = OutputKind::of(out)?;
+        if kind == OutputKind::Png && count > 1 {
+            bail!(
+                "{count} frames need a PNG pattern such as out/%04d.png, or a .gif or .mp4: {}",
+                out.display()
+            );
+        }
+        let (w, h) = (a.view.width, a.view.height);
+        let what = format!("{count} frames of at most {w}x{h}");
+        crate::disk::check_fits(out, kind.estimate_bytes(w, h, count), &what)?;
+    }
+    let fps = a.fps;
+    let camera: Option<fibra_viewer::player::CameraPath> = match motion {
+        CameraMotion::Fixed => None,
+        m => Some(Box::new(move |i, framing: &Framing, lo, hi, up| {
+            let base = Base {
+                framing: *framing,
+                lo,
+                hi,
+                up_dimension: up,
+            };
+            m.camera(i, n, fps, &base)
+        })),
+    };
+    let (cloth, bounds, model): (Option<Box<dyn ClothSource>>, _, _) = match moving {
+        Some(mut m) => {
+            let (lo, hi) = fibra_gl::frame::cloth_bounds(&m.first);
+            let name = a.model.as_ref().map_or_else(
+                || "built-in knit sample".into(),
+                |p| p.display().to_string(),
+            );
+            let colors = m.colors.take();
+            (
+                Some(Box::new(Source(m.frames, Some(m.first)))),
+                Some((lo, hi, m.up)),
+                Some((format!("{name} (animated)"), m.up, colors)),
+            )
+        }
+        None => (None, None, None),
+    };
+    let anim = Animation {
+        frames: n,
+        range: range.clone(),
+        fps,
+        cloth,
+        camera,
+        sink: Some(sink(count)),
+        bounds,
+    };
+    Ok(Some((anim, model)))
+}
+
 pub fn run(a: Args) -> Result<()> {
     a.view.validate()?;
-    let (model, own, knit_radius) = model(a.model.as_deref(), &a.cloth)?;
+    let moving = animation(&a)?;
+    let (model, own, knit_radius) = match &moving {
+        Some((_, Some((name, up, colors)))) => {
+            let model = Model {
+                name: name.clone(),
+                path: None,
+                up_dimension: *up,
+                curves: Vec::new(),
+            };
+            (model, colors.clone(), None)
+        }
+        _ => model(a.model.as_deref(), &a.cloth)?,
+    };
     let colors = a.view.colors_or(own)?;
     let sets = a
         .sets
@@ -127,13 +306,28 @@ pub fn run(a: Args) -> Result<()> {
         msaa: v.msaa,
         vsync: !a.no_vsync,
         show_panel: !a.no_panel,
-        frames: a.frames,
+        frames: match &moving {
+            Some(_) => a.quit_after,
+            None => a.frames,
+        },
         screenshot: a.screenshot.clone(),
         screenshot_size: a.screenshot_size,
         sets,
+        start_frame: a
+            .at
+            .or(moving.as_ref().map(|(m, _)| m.range.start))
+            .unwrap_or(0),
+        play: !a.paused && a.at.is_none(),
+        record: a.record.clone(),
+        animation: moving.map(|(m, _)| m),
     };
+    let scripted = options.frames.is_some();
+    let recording = a.record.clone();
     let r = fibra_viewer::run(options)?;
-    if a.frames.is_some() {
+    if let Some(p) = recording {
+        eprintln!("recorded {} frames to {}", r.frames, p.display());
+    }
+    if scripted {
         let per = r.seconds_per_frame.map_or_else(
             || "one frame".to_string(),
             |s| format!("{:.1} ms per frame ({:.2} FPS)", s * 1e3, 1.0 / s),
