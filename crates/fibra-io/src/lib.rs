@@ -12,6 +12,7 @@ pub mod bcc;
 pub mod cornell;
 pub mod error;
 pub mod export;
+pub mod gltf_pose;
 pub mod mesh;
 pub mod text_curves;
 

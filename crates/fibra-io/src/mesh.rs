@@ -5,7 +5,8 @@
 //! `.mtl` is ignored: materials play no part in knitting). glTF goes through `gltf` with our own
 //! buffer loading (the `.glb` blob, files beside the `.gltf`, base64 `data:` URIs); every
 //! triangle primitive of every mesh instanced by the default scene is placed by its node's world
-//! transform, and the first UV set is flipped to OBJ's convention (v up), so that rows of a knit
+//! transform (morph targets and skins applied in the still pose, see [`crate::gltf_pose`]), and
+//! the first UV set is flipped to OBJ's convention (v up), so that rows of a knit
 //! stack the same way whatever the format. A mesh without UVs comes out with empty `uvs` and
 //! `uv_tris`: the knitter says what to do then.
 
@@ -85,89 +86,11 @@ fn read_obj(path: &Path) -> Result<TriMesh, IoError> {
 }
 
 fn read_gltf(path: &Path) -> Result<TriMesh, IoError> {
-    let bad = |why: String| IoError::format(path, why);
-    let gltf =
-        gltf::Gltf::open(path).map_err(|e| bad(format!("not a readable glTF file ({e})")))?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mut buffers = Vec::new();
-    for b in gltf.document.buffers() {
-        let data = match b.source() {
-            gltf::buffer::Source::Bin => gltf
-                .blob
-                .clone()
-                .ok_or_else(|| bad("buffer 0 is the GLB blob, but there is none".into()))?,
-            gltf::buffer::Source::Uri(uri) => buffer_from_uri(uri, dir).map_err(bad)?,
-        };
-        if data.len() < b.length() {
-            return Err(bad(format!(
-                "buffer {} holds {} bytes, {} declared",
-                b.index(),
-                data.len(),
-                b.length()
-            )));
-        }
-        buffers.push(data);
-    }
-    let scene = gltf
-        .document
-        .default_scene()
-        .or_else(|| gltf.document.scenes().next());
-    let mut out = TriMesh::default();
-    let mut all_uv = true;
-    let mut stack: Vec<(gltf::Node, glam::Mat4)> = match scene {
-        Some(s) => s.nodes().map(|n| (n, glam::Mat4::IDENTITY)).collect(),
-        None => Vec::new(),
-    };
-    while let Some((node, parent)) = stack.pop() {
-        let world = parent * glam::Mat4::from_cols_array_2d(&node.transform().matrix());
-        for child in node.children() {
-            stack.push((child, world));
-        }
-        let Some(mesh) = node.mesh() else { continue };
-        for prim in mesh.primitives() {
-            if prim.mode() != gltf::mesh::Mode::Triangles {
-                continue;
-            }
-            let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
-            let Some(pos) = reader.read_positions() else {
-                continue;
-            };
-            let base = out.positions.len() as u32;
-            out.positions
-                .extend(pos.map(|p| world.transform_point3(glam::Vec3::from(p)).to_array()));
-            let n = out.positions.len() as u32 - base;
-            let uv: Option<Vec<[f32; 2]>> = reader
-                .read_tex_coords(0)
-                .map(|t| t.into_f32().map(|[u, v]| [u, 1.0 - v]).collect());
-            match uv {
-                Some(uv) if uv.len() == n as usize => out.uvs.extend(uv),
-                _ => all_uv = false,
-            }
-            let idx: Vec<u32> = match reader.read_indices() {
-                Some(i) => i.into_u32().collect(),
-                None => (0..n).collect(),
-            };
-            for t in idx.chunks_exact(3) {
-                if t.iter().any(|&i| i >= n) {
-                    return Err(bad(format!(
-                        "mesh `{}`: an index is past the {n} vertices of its primitive",
-                        mesh.name().unwrap_or("")
-                    )));
-                }
-                out.tris.push([t[0] + base, t[1] + base, t[2] + base]);
-            }
-        }
-    }
-    if all_uv {
-        out.uv_tris = out.tris.clone();
-    } else {
-        out.uvs.clear();
-    }
-    Ok(out)
+    crate::gltf_pose::Gltf::open(path)?.mesh_at(None)
 }
 
 /// The bytes a glTF buffer URI names: a base64 `data:` URI or a file beside the `.gltf`.
-fn buffer_from_uri(uri: &str, dir: &Path) -> Result<Vec<u8>, String> {
+pub(crate) fn buffer_from_uri(uri: &str, dir: &Path) -> Result<Vec<u8>, String> {
     use base64::Engine;
     if let Some(rest) = uri.strip_prefix("data:") {
         let (_, b64) = rest.split_once(";base64,").ok_or_else(|| {
