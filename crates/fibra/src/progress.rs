@@ -19,6 +19,16 @@ pub fn bar(total: u64, what: &str) -> ProgressBar {
     pb
 }
 
+/// Seconds as `Xm YYs`, or `Xh YYm` from an hour on (rounded down).
+pub fn duration(secs: f64) -> String {
+    let s = secs.max(0.0) as u64;
+    if s >= 3600 {
+        format!("{}h {:02}m", s / 3600, s % 3600 / 60)
+    } else {
+        format!("{}m {:02}s", s / 60, s % 60)
+    }
+}
+
 /// A flag set when the user presses Ctrl-C. The handler is installed by the first call and
 /// every call returns the same flag, so a command can install it before it creates its output
 /// (a Ctrl-C between the temporary file's creation and the handler would otherwise kill the

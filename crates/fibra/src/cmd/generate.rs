@@ -135,6 +135,7 @@ fn run_sequence(a: &Args, opts: &GenOptions, mut m: Motion) -> Result<()> {
         &format!("{count} frames of about {vertices} fiber vertices"),
     )?;
     progress::interrupted();
+    let started = Instant::now();
     for i in 0..range.end {
         let next = m.frames.cloth(i)?;
         if let Some(c) = next {
@@ -155,7 +156,8 @@ fn run_sequence(a: &Args, opts: &GenOptions, mut m: Motion) -> Result<()> {
             ..Default::default()
         };
         let sink = open_sink(&path, &export).map_err(load::io)?;
-        write_fibers(&m.first, opts, sink, Some(&path)).with_context(|| {
+        let label = frame_label(i - range.start, count, started.elapsed().as_secs_f64());
+        write_fibers_as(&m.first, opts, sink, Some(&path), &label).with_context(|| {
             format!(
                 "frame {i} of {}: frames {}..{i} are complete",
                 out.display(),
@@ -207,16 +209,41 @@ pub fn estimate_bytes(out: &Path, vertices: u64) -> u64 {
     vertices.saturating_mul(per_vertex) + 64 * 1024
 }
 
+/// The progress bar's label of frame `done + 1` of `count`, with the whole sequence's time
+/// left estimated from the `elapsed` seconds of the `done` frames finished (the bar's own ETA
+/// is the frame's).
+pub fn frame_label(done: u64, count: u64, elapsed: f64) -> String {
+    let eta = match done {
+        0 => String::new(),
+        d => {
+            let left = elapsed / d as f64 * (count - d) as f64;
+            format!(", sequence ETA {}", progress::duration(left))
+        }
+    };
+    format!("frame {}/{count}{eta}: fibers", done + 1)
+}
+
 /// Generate `cloth` into `sink` with a progress bar, Ctrl-C handling and a summary line.
 pub fn write_fibers(
     cloth: &Cloth,
     opts: &GenOptions,
+    sink: Box<dyn FiberSink>,
+    out: Option<&Path>,
+) -> Result<()> {
+    write_fibers_as(cloth, opts, sink, out, "fibers")
+}
+
+/// [`write_fibers`] with the progress bar labelled `label`.
+fn write_fibers_as(
+    cloth: &Cloth,
+    opts: &GenOptions,
     mut sink: Box<dyn FiberSink>,
     out: Option<&Path>,
+    label: &str,
 ) -> Result<()> {
     let stop = progress::interrupted();
     let total = cloth.curves.len() as u64 * cloth.table.fibers.len() as u64;
-    let bar = progress::bar(total, "fibers");
+    let bar = progress::bar(total, label);
     let start = Instant::now();
     let stats: GenStats = generate(
         cloth,
@@ -248,4 +275,27 @@ pub fn write_fibers(
         stats.vertices as f64 / secs / 1e6
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::frame_label;
+
+    #[test]
+    fn a_sequence_label_counts_frames_and_estimates_the_time_left() {
+        assert_eq!(frame_label(0, 10, 0.0), "frame 1/10: fibers");
+        // 2 frames in 30 s: 8 more take 120 s.
+        assert_eq!(
+            frame_label(2, 10, 30.0),
+            "frame 3/10, sequence ETA 2m 00s: fibers"
+        );
+        assert_eq!(
+            frame_label(9, 10, 4.5),
+            "frame 10/10, sequence ETA 0m 00s: fibers"
+        );
+        assert_eq!(
+            frame_label(1, 3, 3725.0),
+            "frame 2/3, sequence ETA 2h 04m: fibers"
+        );
+    }
 }
