@@ -19,7 +19,8 @@
 //! - A sequence of yarn-level frames (a folder, a quoted glob `anim/frame_*.bcc`, or a printf
 //!   pattern `anim/frame_%04d.bcc`) is read one frame at a time.
 //! - A sequence of meshes (OBJ, same forms) knits frame 0 and moves the knit onto every later
-//!   frame with `Knit::place_on` (the embedding of every control point on the mesh).
+//!   frame with `Knit::place_on` (the embedding of every control point on the mesh); an
+//!   animated glTF garment does the same with its poses (`gltf_motion`).
 //! - Every frame must have frame 0's curves and control points (meshes: its vertices and
 //!   triangles); the first that does not is refused in one line naming it and both counts.
 //! - Every frame's cloth is built with frame 0's yarn radius, so the yarn keeps its thickness
@@ -449,6 +450,11 @@ pub fn motion(
                 build,
             }),
         }));
+    }
+    if let Some(p) = model.filter(|p| crate::gltf_motion::is_gltf(p)) {
+        if let Some(m) = crate::gltf_motion::motion(p, args, anim, frames)? {
+            return Ok(Some(m));
+        }
     }
     let Some(kind) = anim.animate else {
         return Ok(None);
