@@ -412,7 +412,7 @@ pub mod testfile {
         fn view(&mut self, bytes: &[u8]) -> usize {
             let off = self.bin.len();
             self.bin.extend_from_slice(bytes);
-            while self.bin.len() % 4 != 0 {
+            while !self.bin.len().is_multiple_of(4) {
                 self.bin.push(0);
             }
             self.views.push(format!(

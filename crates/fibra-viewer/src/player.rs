@@ -120,7 +120,7 @@ impl Player {
 
     /// Advance the clock by `dt` seconds if playing; returns the frame to show.
     pub fn tick(&mut self, dt: f64) -> u64 {
-        if !self.playing || !(dt.is_finite() && dt > 0.0) {
+        if !(self.playing && dt.is_finite() && dt > 0.0) {
             return self.frame();
         }
         let (a, b) = (self.range.start as f64, self.range.end as f64);

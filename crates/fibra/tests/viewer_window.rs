@@ -333,14 +333,10 @@ fn a_recording_is_every_frame_shown() {
             "rec_0004.png"
         ]
     );
-    for k in 1..5 {
+    for (k, want) in headless.iter().enumerate().take(5).skip(1) {
         let (w, h, rec) = fibra_gl::read_png(&dir.path().join(format!("rec_{k:04}.png"))).unwrap();
         assert_eq!((w, h), WINDOW);
-        compare(
-            &format!("recorded frame {k} vs headless"),
-            &rec,
-            &headless[k],
-        );
+        compare(&format!("recorded frame {k} vs headless"), &rec, want);
     }
     // A GIF decodes back to the range's frame count at the view's size.
     let gif = dir.path().join("rec.gif");
