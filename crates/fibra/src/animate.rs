@@ -319,11 +319,14 @@ fn same_topology(first: &BccFile, m: &BccFile, i: u64, path: &Path) -> Result<()
 
 /// Builds each frame's cloth: posed from the frame before (temporal coherence), or, without
 /// coherence, from scratch with frame 0's options and yarn radius.
-struct Builder {
+pub(crate) struct Builder {
     params: fibra_model::YarnParams,
     opts: ClothOptions,
     /// The pose before (at first the rest pose); `None` without coherence.
     last: Option<Cloth>,
+    /// The rest pose, kept to start again from it ([`Builder::rewind`]); `None` without
+    /// coherence.
+    rest: Option<Cloth>,
 }
 
 impl Builder {
@@ -336,9 +339,29 @@ impl Builder {
                 parameterization: args.parameterization_for(model.curve_type),
             },
             last: coherent.then(|| rest.clone()),
+            rest: coherent.then(|| rest.clone()),
         })
     }
-    fn cloth(&mut self, m: &BccFile, i: u64) -> Result<Cloth> {
+    /// A builder of glTF poses: `params` and `opts` as for the rest pose `rest`.
+    pub(crate) fn with(
+        params: fibra_model::YarnParams,
+        opts: ClothOptions,
+        rest: &Cloth,
+        coherent: bool,
+    ) -> Builder {
+        Builder {
+            params,
+            opts,
+            last: coherent.then(|| rest.clone()),
+            rest: coherent.then(|| rest.clone()),
+        }
+    }
+    /// Starts again from the rest pose; whether frames depend on the ones before them.
+    pub(crate) fn rewind(&mut self) -> bool {
+        self.last.clone_from(&self.rest);
+        self.rest.is_some()
+    }
+    pub(crate) fn cloth(&mut self, m: &BccFile, i: u64) -> Result<Cloth> {
         let raw = load::raw_curves(m);
         match &self.last {
             Some(before) => {
@@ -395,6 +418,10 @@ struct Deformed {
 }
 
 impl ClothFrames for Deformed {
+    fn rewind(&mut self) -> bool {
+        self.first_cloth = None;
+        self.build.rewind()
+    }
     fn frames(&self) -> Option<u64> {
         Some(self.frames)
     }
@@ -424,6 +451,10 @@ struct Files {
 }
 
 impl ClothFrames for Files {
+    fn rewind(&mut self) -> bool {
+        self.first_cloth = None;
+        self.build.rewind()
+    }
     fn frames(&self) -> Option<u64> {
         Some(self.paths.len() as u64)
     }
@@ -450,6 +481,10 @@ struct Meshes {
 }
 
 impl ClothFrames for Meshes {
+    fn rewind(&mut self) -> bool {
+        self.first_cloth = None;
+        self.build.rewind()
+    }
     fn frames(&self) -> Option<u64> {
         Some(self.paths.len() as u64)
     }
@@ -578,6 +613,7 @@ pub fn motion(
                 parameterization: args.parameterization_for(model.curve_type),
             },
             last: None,
+            rest: None,
         },
         first_cloth: None,
         model,
@@ -593,7 +629,8 @@ pub fn motion(
     };
     deformed.build.opts.yarn_radius = Some(rest.yarn_radius);
     if !anim.no_coherence {
-        deformed.build.last = Some(rest);
+        deformed.build.last = Some(rest.clone());
+        deformed.build.rest = Some(rest);
     }
     let first = deformed.cloth(0)?.context("frame 0")?;
     deformed.first_cloth = Some(first.clone());

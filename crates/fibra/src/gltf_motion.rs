@@ -8,6 +8,7 @@
 //! `--fps`'s default), first and last key included. Every frame's cloth is built with the
 //! knit's yarn radius (or `--yarn-radius`).
 
+use crate::animate::Builder;
 use crate::animate::{AnimArgs, Motion};
 use crate::cmd::sequence::ClothFrames;
 use crate::knit_args::knit_colors;
@@ -24,8 +25,9 @@ struct Posed {
     knit: fibra_knit::Knit,
     path: PathBuf,
     args: ClothArgs,
-    params: fibra_model::YarnParams,
-    opts: ClothOptions,
+    /// Poses each frame from the one before, from the knit on the still pose (temporal
+    /// coherence), or from scratch with `--no-coherence`.
+    build: Builder,
     span: (f32, f32),
     frames: u64,
 }
@@ -57,9 +59,10 @@ impl ClothFrames for Posed {
         }
         let curves = self.knit.place_on(&mesh);
         let m = self.args.knit.model_of(&self.knit, curves);
-        Cloth::new(&load::raw_curves(&m), self.params.clone(), &self.opts)
-            .with_context(|| format!("cannot build the cloth of frame {i}"))
-            .map(Some)
+        self.build.cloth(&m, i).map(Some)
+    }
+    fn rewind(&mut self) -> bool {
+        self.build.rewind()
     }
 }
 
@@ -87,6 +90,9 @@ pub fn motion(
             path.display()
         );
     }
+    if anim.rest.is_some() {
+        bail!("--rest is for yarn-level frames: an animated glTF garment's rest pose is its knit on the still pose");
+    }
     let frames = frames.unwrap_or(((span.1 - span.0) as f64 * 24.0).round() as u64 + 1);
     if !(1..=100_000).contains(&frames) {
         bail!("--frames must be 1..=100000, got {frames}");
@@ -99,14 +105,17 @@ pub fn motion(
         yarn_radius: Some(args.yarn_radius.unwrap_or(knit.yarn_radius as f32)),
         parameterization: args.parameterization_for(model.curve_type),
     };
+    let params = load::yarn(&args.yarn)?;
+    let still = args.knit.model_of(&knit, knit.place_on(&rest));
+    let rest_cloth = Cloth::new(&load::raw_curves(&still), params.clone(), &opts)
+        .with_context(|| format!("cannot build the still pose of {}", path.display()))?;
     let mut posed = Posed {
         gltf,
         rest,
         knit,
         path: path.to_path_buf(),
         args: args.clone(),
-        params: load::yarn(&args.yarn)?,
-        opts,
+        build: Builder::with(params, opts, &rest_cloth, !anim.no_coherence),
         span,
         frames,
     };

@@ -76,6 +76,12 @@ pub trait ClothFrames: Send {
     fn frames(&self) -> Option<u64>;
     /// The cloth of frame `i`; `None` when it is the same as the frame before's.
     fn cloth(&mut self, i: u64) -> Result<Option<Cloth>>;
+    /// Starts again from the rest pose, so that frame 0 comes next; returns whether each
+    /// frame depends on the frames before it (temporal coherence: then frames are asked in
+    /// order, 0, 1, 2, …, as a sequence renders them). Frames made independently: `false`.
+    fn rewind(&mut self) -> bool {
+        false
+    }
 }
 
 /// A model that does not move.

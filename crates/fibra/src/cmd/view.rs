@@ -126,19 +126,41 @@ fn model(
     })
 }
 
-/// An animation's frames for the viewer's build thread.
-struct Source(Box<dyn ClothFrames>, Option<Cloth>);
+/// An animation's frames for the viewer's build thread, asked in any order (play, scrub,
+/// reverse). With temporal coherence each frame is posed from the one before, so a frame is
+/// only ever made after the frames before it: going back starts again from the rest pose and
+/// replays up to the frame asked (a frame is the same however the viewer got to it, and the
+/// same as `fibra render`'s).
+struct Source {
+    frames: Box<dyn ClothFrames>,
+    /// The newest cloth made (frame `next - 1`, or the one before it when that one changed
+    /// nothing).
+    last: Option<Cloth>,
+    /// The frame `frames` makes next.
+    next: u64,
+}
 
 impl ClothSource for Source {
     fn cloth(&mut self, i: u64) -> Result<Cloth, String> {
-        // `None` is "the same as the frame before's".
-        match self.0.cloth(i).map_err(|e| format!("{e:#}"))? {
-            Some(c) => {
-                self.1 = Some(c.clone());
-                Ok(c)
-            }
-            None => self.1.clone().ok_or_else(|| "no cloth".to_string()),
+        if i + 1 == self.next {
+            return self.last.clone().ok_or_else(|| "no cloth".to_string());
         }
+        if i < self.next {
+            if self.frames.rewind() {
+                self.next = 0;
+            } else {
+                // Frames made independently: make this one directly.
+                self.next = i;
+            }
+        }
+        while self.next <= i {
+            // `None` is "the same as the frame before's".
+            if let Some(c) = self.frames.cloth(self.next).map_err(|e| format!("{e:#}"))? {
+                self.last = Some(c);
+            }
+            self.next += 1;
+        }
+        self.last.clone().ok_or_else(|| "no cloth".to_string())
     }
 }
 
@@ -238,7 +260,11 @@ fn animation(a: &Args) -> Result<Option<Moving>> {
             );
             let colors = m.colors.take();
             (
-                Some(Box::new(Source(m.frames, Some(m.first)))),
+                Some(Box::new(Source {
+                    frames: m.frames,
+                    last: Some(m.first),
+                    next: 1,
+                })),
                 Some((lo, hi, m.up)),
                 Some((format!("{name} (animated)"), m.up, colors)),
             )
@@ -341,4 +367,60 @@ pub fn run(a: Args) -> Result<()> {
         eprintln!("wrote {}", p.display());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::animate::Deform;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Args {
+        #[command(flatten)]
+        cloth: ClothArgs,
+    }
+
+    /// The control points and frames of a cloth, bit for bit.
+    fn pose(c: &Cloth) -> String {
+        format!("{:?}", c.curves)
+    }
+
+    fn source(coherent: bool) -> Source {
+        let args = Args::parse_from(["t"]).cloth;
+        let anim = AnimArgs {
+            animate: Some(Deform::Twist),
+            wavelength: 0.5,
+            no_coherence: !coherent,
+            ..Default::default()
+        };
+        let m = animate::motion(None, &args, &anim, Some(8))
+            .unwrap()
+            .unwrap();
+        Source {
+            frames: m.frames,
+            last: Some(m.first),
+            next: 1,
+        }
+    }
+
+    #[test]
+    fn a_frame_is_the_same_however_the_viewer_gets_to_it() {
+        for coherent in [true, false] {
+            // Played in order, as `fibra render` makes them.
+            let mut played = source(coherent);
+            let in_order: Vec<String> = (0..8).map(|i| pose(&played.cloth(i).unwrap())).collect();
+            assert_ne!(in_order[0], in_order[5], "the twist moves the cloth");
+            // Scrubbed: forward jumps, back, the same frame twice, back to 0.
+            let mut scrubbed = source(coherent);
+            for i in [5, 2, 2, 7, 3, 0, 6, 1] {
+                assert_eq!(
+                    pose(&scrubbed.cloth(i).unwrap()),
+                    in_order[i as usize],
+                    "frame {i}, coherent {coherent}"
+                );
+            }
+        }
+    }
 }
