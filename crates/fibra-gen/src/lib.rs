@@ -11,10 +11,14 @@
 //! A hair period's free end does not join the next period, so the polyline is cut there
 //! ([`fibra_model::yarn::flyaway::segment_breaks`]); one fiber can give several polylines.
 
+pub mod ambient_table;
 pub mod core_texture;
 pub mod generate;
 pub mod sampling;
 
+pub use ambient_table::{
+    cached_ambient_table, compute_ambient_table, AmbientTable, AmbientTableOptions,
+};
 pub use core_texture::{
     bake_core_texture, cached_core_texture, fiber_point_in_ply, CoreTexel, CoreTexture,
     CoreTextureOptions,

@@ -12,8 +12,10 @@
 pub mod builtin;
 pub mod environment;
 pub mod rgbe;
+pub mod split;
 
 pub use environment::{direction_of_uv, uv_of_direction, world_from_env, Environment};
+pub use split::{split, DirectionalLight, LightSplit, Sh9, MAX_LIGHTS};
 
 /// What can go wrong reading or making an environment: one line each.
 #[derive(Debug, thiserror::Error)]
