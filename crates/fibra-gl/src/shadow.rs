@@ -143,6 +143,105 @@ impl ShadowMap {
     }
 }
 
+/// Depth maps of up to [`fibra_light::MAX_LIGHTS`] lights in one 2D array texture (one layer
+/// a light; the environment lights' maps), and the framebuffer that renders into a layer.
+pub struct ShadowMapArray {
+    gl: Arc<glow::Context>,
+    pub fbo: glow::Framebuffer,
+    pub depth: glow::Texture,
+    pub resolution: u32,
+    pub layers: u32,
+}
+
+impl ShadowMapArray {
+    pub fn new(
+        gl: &Arc<glow::Context>,
+        resolution: u32,
+        layers: u32,
+    ) -> Result<ShadowMapArray, GlError> {
+        let create = |what: &'static str| move |message: String| GlError::Create { what, message };
+        let layers = layers.max(1);
+        // SAFETY: object creation and setup on the current context; deleted on drop.
+        unsafe {
+            let depth = gl.create_texture().map_err(create("shadow map array"))?;
+            let t = glow::TEXTURE_2D_ARRAY;
+            gl.bind_texture(t, Some(depth));
+            let r = resolution as i32;
+            gl.tex_storage_3d(t, 1, glow::DEPTH_COMPONENT32F, r, r, layers as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_S, glow::CLAMP_TO_BORDER as i32);
+            gl.tex_parameter_i32(t, glow::TEXTURE_WRAP_T, glow::CLAMP_TO_BORDER as i32);
+            gl.tex_parameter_f32_slice(t, glow::TEXTURE_BORDER_COLOR, &[1.0; 4]);
+            gl.tex_parameter_i32(
+                t,
+                glow::TEXTURE_COMPARE_MODE,
+                glow::COMPARE_REF_TO_TEXTURE as i32,
+            );
+            gl.tex_parameter_i32(t, glow::TEXTURE_COMPARE_FUNC, glow::LEQUAL as i32);
+            gl.bind_texture(t, None);
+            let fbo = gl
+                .create_framebuffer()
+                .map_err(create("shadow array framebuffer"))?;
+            let map = ShadowMapArray {
+                gl: gl.clone(),
+                fbo,
+                depth,
+                resolution,
+                layers,
+            };
+            // The check binds the map's framebuffer: the caller's binding is put back.
+            let previous = gl.get_parameter_i32(glow::DRAW_FRAMEBUFFER_BINDING);
+            let checked = map.bind_layer(0);
+            let fb = std::num::NonZeroU32::new(previous as u32).map(glow::NativeFramebuffer);
+            gl.bind_framebuffer(glow::FRAMEBUFFER, fb);
+            checked?;
+            Ok(map)
+        }
+    }
+
+    /// Binds the framebuffer with layer `layer` as its depth attachment.
+    pub fn bind_layer(&self, layer: u32) -> Result<(), GlError> {
+        let gl = &self.gl;
+        // SAFETY: binds objects this array owns on their context.
+        unsafe {
+            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.fbo));
+            gl.framebuffer_texture_layer(
+                glow::FRAMEBUFFER,
+                glow::DEPTH_ATTACHMENT,
+                Some(self.depth),
+                0,
+                layer.min(self.layers - 1) as i32,
+            );
+            gl.draw_buffers(&[glow::NONE]);
+            gl.read_buffer(glow::NONE);
+            let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
+            if status != glow::FRAMEBUFFER_COMPLETE {
+                return Err(GlError::Create {
+                    what: "shadow array framebuffer",
+                    message: format!("incomplete: 0x{status:x}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Bytes the maps hold on the GPU.
+    pub fn gpu_bytes(&self) -> usize {
+        (self.resolution as usize).pow(2) * 4 * self.layers as usize
+    }
+}
+
+impl Drop for ShadowMapArray {
+    fn drop(&mut self) {
+        // SAFETY: deleting objects this array created, on their context.
+        unsafe {
+            self.gl.delete_framebuffer(self.fbo);
+            self.gl.delete_texture(self.depth);
+        }
+    }
+}
+
 impl Drop for ShadowMap {
     fn drop(&mut self) {
         // SAFETY: deleting objects this map created, on their context.

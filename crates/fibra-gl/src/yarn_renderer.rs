@@ -10,7 +10,7 @@
 
 use crate::camera::Camera;
 use crate::coverage::PlyCoverage;
-use crate::shadow::{LightView, ShadowMap};
+use crate::shadow::{LightView, ShadowMap, ShadowMapArray};
 use crate::yarn_block::{max_real_fibers_per_ply, YarnBlock, MAX_ISOLINES};
 use crate::yarn_data::YarnData;
 use crate::{draw_chunks, isoline_vertices, GlError, Program, ShaderDefines, ShaderSources, Stage};
@@ -23,6 +23,22 @@ use std::sync::Arc;
 
 /// Texture unit of the shadow map (units 0–4 hold the yarn tables, core and colours).
 const SHADOW_UNIT: u32 = 5;
+/// Texture units of the environment lights' shadow-map array and of the ambient table (the
+/// exact-geometry pass points its samplers there too, with nothing bound).
+pub const ENV_SHADOW_UNIT: u32 = 6;
+pub const AMBIENT_TABLE_UNIT: u32 = 7;
+
+/// The fiber-level ambient table of the cloth's yarn type (fibra-gen `ambient_table.rs`):
+/// RG8 texels, a 3D texture of `radial × azimuth × polar`.
+#[derive(Clone, Copy, Debug)]
+pub struct AmbientImage<'a> {
+    pub radial: u32,
+    pub azimuth: u32,
+    pub polar: u32,
+    /// R, yarn units.
+    pub yarn_radius: f32,
+    pub rg8: &'a [u8],
+}
 
 /// What the view uniforms of one pass are.
 pub struct ViewUniforms {
@@ -98,6 +114,14 @@ pub struct RenderSettings {
     pub pbr: bool,
     /// Patches per draw at most (None: as many as the vertex bound allows).
     pub max_patches_per_draw: Option<u32>,
+    /// Environment lighting: the lights (each with a shadow map when `shadows` is on) and the
+    /// SH remainder replace the light, the constant ambient and the distance AO (`ao` then
+    /// switches the ambient table, `self_shadows` its use for the lights).
+    pub environment: Option<fibra_light::LightSplit>,
+    /// Light components: the lights' diffuse and specular terms, and the ambient term.
+    pub diffuse: bool,
+    pub specular: bool,
+    pub ambient: bool,
 }
 
 impl Default for RenderSettings {
@@ -130,6 +154,10 @@ impl Default for RenderSettings {
             self_shadow_density: 1.2,
             pbr: false,
             max_patches_per_draw: None,
+            environment: None,
+            diffuse: true,
+            specular: true,
+            ambient: true,
         }
     }
 }
@@ -144,6 +172,7 @@ pub fn yarn_defines() -> ShaderDefines {
         .uint("PERIOD_HAIR", 2)
         .float("HAIR_NOISE_FREQUENCY", HAIR_NOISE_FREQUENCY)
         .int("MAX_SEGMENTS", MAX_SEGMENTS as i64)
+        .int("ENV_MAX_LIGHTS", fibra_light::MAX_LIGHTS as i64)
 }
 
 /// The embedded shaders plus the generated yarn block declaration.
@@ -187,6 +216,12 @@ pub struct YarnRenderer {
     shadow: std::cell::RefCell<Option<ShadowMap>>,
     /// A 1×1 depth texture bound as the shadow map when shadows are off.
     no_shadow: ShadowMap,
+    /// The environment lights' shadow maps (created on first use) and a 1×1 stand-in.
+    env_shadows: std::cell::RefCell<Option<ShadowMapArray>>,
+    no_env_shadow: ShadowMapArray,
+    /// The ambient table (a 1×1×1 open one until [`YarnRenderer::set_ambient_table`]).
+    ambient_table: glow::Texture,
+    ambient_yarn_radius: Option<f32>,
     /// Covered fraction across a ply (the LOD cores' alpha-to-coverage).
     coverage: PlyCoverage,
 }
@@ -380,6 +415,10 @@ impl YarnRenderer {
                 bounds: data.bounds,
                 shadow: std::cell::RefCell::new(None),
                 no_shadow: ShadowMap::new(gl, 1)?,
+                env_shadows: std::cell::RefCell::new(None),
+                no_env_shadow: ShadowMapArray::new(gl, 1, 1)?,
+                ambient_table: texture_3d_rg8(gl, 1, 1, 1, &[255, 255])?,
+                ambient_yarn_radius: None,
                 gpu_bytes,
                 curve_count: curves,
                 coverage: PlyCoverage::new(cloth),
@@ -407,6 +446,28 @@ impl YarnRenderer {
 
     pub fn patch_count(&self) -> u32 {
         self.patch_count
+    }
+
+    /// Upload the cloth's ambient table (used under an environment).
+    pub fn set_ambient_table(&mut self, t: AmbientImage) -> Result<(), GlError> {
+        let n = (t.radial * t.azimuth * t.polar) as usize;
+        if n == 0 || t.rg8.len() != 2 * n || !t.yarn_radius.is_finite() || t.yarn_radius <= 0.0 {
+            return Err(GlError::InvalidArgument(format!(
+                "an ambient table of {}×{}×{} needs {} bytes and a positive yarn radius",
+                t.radial,
+                t.azimuth,
+                t.polar,
+                2 * n
+            )));
+        }
+        // SAFETY: replacing a texture this renderer owns, on its context.
+        unsafe {
+            let tex = texture_3d_rg8(&self.gl, t.radial, t.azimuth, t.polar, t.rg8)?;
+            self.gl.delete_texture(self.ambient_table);
+            self.ambient_table = tex;
+        }
+        self.ambient_yarn_radius = Some(t.yarn_radius);
+        Ok(())
     }
 
     /// Bytes of buffers and textures held on the GPU for this cloth.
@@ -440,15 +501,99 @@ impl YarnRenderer {
         height: u32,
         s: &RenderSettings,
     ) -> Result<(), GlError> {
-        let light = if s.shadows {
+        let env_lights = s.environment.as_ref().map_or(0, |e| e.lights.len());
+        let light = if s.shadows && env_lights == 0 {
             Some(self.draw_shadow_map(s)?)
         } else {
             None
         };
+        let env_views = if s.shadows && env_lights > 0 {
+            self.draw_env_shadow_maps(s)?
+        } else {
+            Vec::new()
+        };
         self.set_uniforms(&ViewUniforms::of_camera(camera, width, height), s)?;
         self.set_shadow_uniforms(light.as_ref(), s)?;
+        self.set_env_uniforms(s, &env_views)?;
         self.program.bind();
-        self.issue(s, light.is_some())
+        self.issue(s, light.is_some(), !env_views.is_empty())
+    }
+
+    /// The environment's uniforms: lights, their shadow views, SH, ambient table.
+    fn set_env_uniforms(&self, s: &RenderSettings, views: &[LightView]) -> Result<(), GlError> {
+        let Some(env) = s.environment.as_ref() else {
+            return self.set("env_light_count", 0);
+        };
+        let inv_pi = 1.0 / std::f32::consts::PI;
+        let n = env.lights.len().min(fibra_light::MAX_LIGHTS);
+        self.set("env_light_count", n.max(1) as i32)?;
+        for i in 0..n.max(1) {
+            // An environment that is all remainder still takes the environment path: one
+            // black light.
+            let (d, c) = env.lights.get(i).map_or((Vec3::Y, Vec3::ZERO), |l| {
+                (l.direction, l.irradiance * inv_pi)
+            });
+            self.set(
+                &format!("env_light_direction[{i}]"),
+                d.normalize_or(Vec3::Y),
+            )?;
+            self.set(&format!("env_light_color[{i}]"), c)?;
+            if let Some(v) = views.get(i) {
+                self.set(
+                    &format!("env_shadow_from_world[{i}]"),
+                    v.shadow_from_world(),
+                )?;
+                self.set(
+                    &format!("env_shadow_bias[{i}]"),
+                    2.0 * self.block.yarn_half_width * self.block.yarn_scale / v.depth_range,
+                )?;
+            }
+        }
+        if !views.is_empty() {
+            self.set("shadows_enabled", 1)?;
+            self.set(
+                "shadow_texel",
+                1.0 / s.shadow_resolution.clamp(64, 8192) as f32,
+            )?;
+        }
+        for (k, c) in env.remainder.coefficients.iter().enumerate() {
+            self.set(&format!("env_sh[{k}]"), *c * inv_pi)?;
+        }
+        self.set(
+            "ambient_table_enabled",
+            self.ambient_yarn_radius.is_some() as i32,
+        )?;
+        self.set(
+            "ambient_yarn_radius",
+            self.ambient_yarn_radius.unwrap_or(1.0),
+        )
+    }
+
+    /// Render every environment light's view, depth only, into its layer of the shadow-map
+    /// array (created on first use, re-created when the count or resolution changes).
+    fn draw_env_shadow_maps(&self, s: &RenderSettings) -> Result<Vec<LightView>, GlError> {
+        let Some(env) = s.environment.as_ref() else {
+            return Ok(Vec::new());
+        };
+        let n = env.lights.len().min(fibra_light::MAX_LIGHTS) as u32;
+        let res = s.shadow_resolution.clamp(64, 8192);
+        {
+            let mut slot = self.env_shadows.borrow_mut();
+            if slot
+                .as_ref()
+                .is_none_or(|m| m.resolution != res || m.layers != n)
+            {
+                *slot = None;
+                *slot = Some(ShadowMapArray::new(&self.gl, res, n)?);
+            }
+        }
+        let mut views = Vec::new();
+        for (i, l) in env.lights.iter().take(n as usize).enumerate() {
+            let shadows = self.env_shadows.borrow();
+            let map = shadows.as_ref().expect("created just above");
+            views.push(self.draw_depth_pass(s, l.direction, res, || map.bind_layer(i as u32))?);
+        }
+        Ok(views)
     }
 
     /// Like [`YarnRenderer::draw`] with the program already bound (inside a transform-feedback
@@ -462,39 +607,70 @@ impl YarnRenderer {
     ) -> Result<(), GlError> {
         self.set_uniforms(&ViewUniforms::of_camera(camera, width, height), s)?;
         self.set_shadow_uniforms(None, s)?;
-        self.issue(s, false)
+        self.issue(s, false, false)
     }
 
     /// Render the light's view, depth only, into the shadow map (created on first use).
     fn draw_shadow_map(&self, s: &RenderSettings) -> Result<LightView, GlError> {
         let res = s.shadow_resolution.clamp(64, 8192);
+        {
+            let mut slot = self.shadow.borrow_mut();
+            if slot.as_ref().is_none_or(|m| m.resolution != res) {
+                *slot = Some(ShadowMap::new(&self.gl, res)?);
+            }
+        }
+        let fbo = self
+            .shadow
+            .borrow()
+            .as_ref()
+            .expect("created just above")
+            .fbo;
+        self.draw_depth_pass(s, s.light_direction, res, || {
+            // SAFETY: binding a framebuffer this renderer owns.
+            unsafe { self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(fbo)) };
+            Ok(())
+        })
+    }
+
+    /// The depth-only pass of a light toward `toward_light` into a `res`² map: `bind` binds
+    /// its framebuffer; the previous framebuffer and viewport are restored afterwards.
+    fn draw_depth_pass(
+        &self,
+        s: &RenderSettings,
+        toward_light: Vec3,
+        res: u32,
+        bind: impl FnOnce() -> Result<(), GlError>,
+    ) -> Result<LightView, GlError> {
         let gl = &*self.gl;
-        // SAFETY: state queries on the current context, made before the map is created
-        // (creating it changes the framebuffer binding).
+        // SAFETY: state queries on the current context, made before the pass binds its own.
         let (previous, viewport) = unsafe {
             let mut vp = [0i32; 4];
             gl.get_parameter_i32_slice(glow::VIEWPORT, &mut vp);
             (gl.get_parameter_i32(glow::DRAW_FRAMEBUFFER_BINDING), vp)
         };
-        let mut slot = self.shadow.borrow_mut();
-        if slot.as_ref().is_none_or(|m| m.resolution != res) {
-            *slot = Some(ShadowMap::new(&self.gl, res)?);
-        }
-        let fbo = slot.as_ref().expect("created just above").fbo;
-        drop(slot);
+        let restore = || {
+            // SAFETY: restoring what was bound before (0 is the default framebuffer).
+            unsafe {
+                let fb = std::num::NonZeroU32::new(previous as u32).map(glow::NativeFramebuffer);
+                gl.bind_framebuffer(glow::FRAMEBUFFER, fb);
+                gl.viewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+            }
+        };
         let (lo, hi) = self.bounds;
         let reach =
             3.0 * (self.block.ply_radius + self.block.ply_half_width) * self.block.yarn_scale;
         let light = LightView::new(
             (lo + hi) * 0.5,
             0.5 * (hi - lo).length() + reach,
-            s.light_direction,
+            toward_light,
             res,
         );
-        // SAFETY: binds on the current context; the previous framebuffer and viewport are
-        // restored below.
+        if let Err(e) = bind() {
+            restore();
+            return Err(e);
+        }
+        // SAFETY: the pass's framebuffer is bound; restored below.
         unsafe {
-            gl.bind_framebuffer(glow::FRAMEBUFFER, Some(fbo));
             gl.viewport(0, 0, res as i32, res as i32);
             gl.clear(glow::DEPTH_BUFFER_BIT);
         }
@@ -513,16 +689,12 @@ impl YarnRenderer {
         };
         self.set_uniforms(&view, &occluders)?;
         self.set_shadow_uniforms(None, &occluders)?;
+        self.set("env_light_count", 0)?;
         self.set("depth_only", 1)?;
         self.program.bind();
-        let drawn = self.issue(&occluders, false);
+        let drawn = self.issue(&occluders, false, false);
         self.set("depth_only", 0)?;
-        // SAFETY: restoring what was bound before (0 is the default framebuffer).
-        unsafe {
-            let fb = std::num::NonZeroU32::new(previous as u32).map(glow::NativeFramebuffer);
-            gl.bind_framebuffer(glow::FRAMEBUFFER, fb);
-            gl.viewport(viewport[0], viewport[1], viewport[2], viewport[3]);
-        }
+        restore();
         drawn?;
         Ok(light)
     }
@@ -547,7 +719,9 @@ impl YarnRenderer {
             )?;
         }
         self.set("depth_only", 0)?;
-        self.set("shadow_map", SHADOW_UNIT as i32)
+        self.set("shadow_map", SHADOW_UNIT as i32)?;
+        self.set("env_shadow_maps", ENV_SHADOW_UNIT as i32)?;
+        self.set("ambient_table", AMBIENT_TABLE_UNIT as i32)
     }
 
     fn set_uniforms(&self, view: &ViewUniforms, s: &RenderSettings) -> Result<(), GlError> {
@@ -588,7 +762,12 @@ impl YarnRenderer {
         Ok(())
     }
 
-    fn issue(&self, s: &RenderSettings, with_shadow_map: bool) -> Result<(), GlError> {
+    fn issue(
+        &self,
+        s: &RenderSettings,
+        with_shadow_map: bool,
+        with_env_maps: bool,
+    ) -> Result<(), GlError> {
         let gl = &*self.gl;
         let per_draw = s.max_patches_per_draw.unwrap_or(u32::MAX);
         // SAFETY: binds and draws with objects owned by self on the current context; the
@@ -605,6 +784,17 @@ impl YarnRenderer {
                 _ => self.no_shadow.depth,
             };
             gl.bind_texture(glow::TEXTURE_2D, Some(depth));
+            drop(shadow);
+            gl.active_texture(glow::TEXTURE0 + ENV_SHADOW_UNIT);
+            let env = self.env_shadows.borrow();
+            let env_depth = match (with_env_maps, env.as_ref()) {
+                (true, Some(m)) => m.depth,
+                _ => self.no_env_shadow.depth,
+            };
+            gl.bind_texture(glow::TEXTURE_2D_ARRAY, Some(env_depth));
+            drop(env);
+            gl.active_texture(glow::TEXTURE0 + AMBIENT_TABLE_UNIT);
+            gl.bind_texture(glow::TEXTURE_3D, Some(self.ambient_table));
             gl.bind_buffer_base(glow::UNIFORM_BUFFER, 0, Some(self.buffers[2]));
             gl.bind_vertex_array(Some(self.vao));
             gl.patch_parameter_i32(glow::PATCH_VERTICES, 4);
@@ -652,6 +842,7 @@ impl Drop for YarnRenderer {
             for t in &self.textures {
                 self.gl.delete_texture(*t);
             }
+            self.gl.delete_texture(self.ambient_table);
         }
     }
 }
@@ -703,7 +894,56 @@ pub fn set_shading_uniforms(program: &Program, s: &RenderSettings) -> Result<(),
     set("color_mode", s.color_mode.into())?;
     set("self_shadows_enabled", flag(s.self_shadows).into())?;
     set("self_shadow_density", s.self_shadow_density.into())?;
+    let on = |b: bool| if b { 1.0f32 } else { 0.0 };
+    set("diffuse_on", on(s.diffuse).into())?;
+    set("specular_on", on(s.specular).into())?;
+    set("ambient_on", on(s.ambient).into())?;
+    // The exact-geometry pass has no environment; the yarn pass sets its own after this.
+    set("env_light_count", 0.into())?;
+    set("env_shadow_maps", (ENV_SHADOW_UNIT as i32).into())?;
+    set("ambient_table", (AMBIENT_TABLE_UNIT as i32).into())?;
     set("use_pbr", flag(s.pbr).into())
+}
+
+/// Create and fill an RG8 3D texture (linear filtering; r and p clamped, t repeats: the
+/// ambient table's azimuth is periodic).
+fn texture_3d_rg8(
+    gl: &glow::Context,
+    w: u32,
+    h: u32,
+    d: u32,
+    data: &[u8],
+) -> Result<glow::Texture, GlError> {
+    // SAFETY: object creation and upload on the current context; `data` holds w·h·d RG8 texels
+    // (checked by the callers).
+    unsafe {
+        let t = gl.create_texture().map_err(|message| GlError::Create {
+            what: "ambient table",
+            message,
+        })?;
+        let k = glow::TEXTURE_3D;
+        gl.bind_texture(k, Some(t));
+        gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
+        gl.tex_image_3d(
+            k,
+            0,
+            glow::RG8 as i32,
+            w as i32,
+            h as i32,
+            d as i32,
+            0,
+            glow::RG,
+            glow::UNSIGNED_BYTE,
+            Some(data),
+        );
+        gl.tex_parameter_i32(k, glow::TEXTURE_MIN_FILTER, glow::LINEAR as i32);
+        gl.tex_parameter_i32(k, glow::TEXTURE_MAG_FILTER, glow::LINEAR as i32);
+        gl.tex_parameter_i32(k, glow::TEXTURE_WRAP_S, glow::CLAMP_TO_EDGE as i32);
+        gl.tex_parameter_i32(k, glow::TEXTURE_WRAP_T, glow::REPEAT as i32);
+        gl.tex_parameter_i32(k, glow::TEXTURE_WRAP_R, glow::CLAMP_TO_EDGE as i32);
+        gl.bind_texture(k, None);
+        Ok(t)
+    }
 }
 
 /// A new buffer object, or a one-line error.

@@ -267,7 +267,8 @@ impl App {
         let (lo, hi, up) = (built.lo, built.hi, built.model.up_dimension);
         let (model, took) = (Arc::clone(&built.model), built.took);
         let warnings = built.cloth.warnings.join("; ");
-        match GpuScene::upload(&g.win.gl, built, &self.ui.colors) {
+        let ambient = self.ui.settings.environment.is_some();
+        match GpuScene::upload(&g.win.gl, built, &self.ui.colors, ambient) {
             Ok(s) => g.scene = Some(s),
             Err(e) => {
                 self.message(e.to_string(), true);
@@ -325,7 +326,13 @@ impl App {
             return Ok(());
         };
         if let Some(old) = g.scene.take() {
-            g.scene = Some(GpuScene::upload(&g.win.gl, old.built, &self.ui.colors)?);
+            let ambient = self.ui.settings.environment.is_some();
+            g.scene = Some(GpuScene::upload(
+                &g.win.gl,
+                old.built,
+                &self.ui.colors,
+                ambient,
+            )?);
         }
         Ok(())
     }

@@ -25,11 +25,13 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
-    /// Upload `built` with per-curve `colors` (sRGB, cycled).
+    /// Upload `built` with per-curve `colors` (sRGB, cycled); with `ambient`, also the yarn
+    /// type's fiber-level ambient table (environment lighting; computed once per yarn type).
     pub fn upload(
         gl: &Arc<glow::Context>,
         built: Built,
         colors: &[[f32; 3]],
+        ambient: bool,
     ) -> Result<GpuScene, ViewerError> {
         let core = &built.core;
         let images = CoreImages {
@@ -39,7 +41,24 @@ impl GpuScene {
             direction_radial: &core.direction_radial,
         };
         let program = yarn_program(gl, None)?;
-        let renderer = YarnRenderer::new(gl, &built.cloth, images, colors, program)?;
+        let mut renderer = YarnRenderer::new(gl, &built.cloth, images, colors, program)?;
+        if ambient {
+            let c = &built.cloth;
+            let t = fibra_gen::cached_ambient_table(
+                &c.params,
+                c.seed,
+                &c.table,
+                &fibra_gen::AmbientTableOptions::default(),
+            );
+            let rg8 = t.rg8();
+            renderer.set_ambient_table(fibra_gl::yarn_renderer::AmbientImage {
+                radial: t.radial_bins,
+                azimuth: t.azimuth_bins,
+                polar: t.polar_bins,
+                yarn_radius: t.yarn_radius,
+                rg8: &rg8,
+            })?;
+        }
         Ok(GpuScene { renderer, built })
     }
 }

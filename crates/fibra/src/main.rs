@@ -8,6 +8,7 @@ mod animate;
 mod camera_path;
 mod cmd;
 mod disk;
+mod env_args;
 mod hdr_out;
 mod knit_args;
 mod load;

@@ -8,5 +8,7 @@
     flat float curve;
     flat float ply;
     vec3 offset;
+    vec3 yarn_offset;  // from the yarn axis (a core: its ply center), world, yarn units
+    vec3 yarn_tangent;
     flat float lambda;
     float core_lambda; // a core's λ at this point (per vertex: no step between patches)

@@ -30,5 +30,8 @@ void main() {
     te.patch_id = 0.0;
     // Where the fiber lies in its ply's cross-section, world, in ply half-widths (self-shadows).
     te.offset = offset_in.xyz * LINES_OFFSET_RANGE;
+    // The exact pass has no environment lighting: no yarn frame needed.
+    te.yarn_offset = vec3(0.0);
+    te.yarn_tangent = te.tangent;
     gl_Position = clip_from_world * vec4(position_z.xyz, 1.0);
 }

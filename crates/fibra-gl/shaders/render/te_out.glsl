@@ -13,3 +13,5 @@
     float t;
     float patch_id;
     vec3 offset;
+    vec3 yarn_offset;  // from the yarn axis, world directions, yarn units (ambient table)
+    vec3 yarn_tangent;

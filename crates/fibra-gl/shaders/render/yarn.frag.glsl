@@ -1,9 +1,11 @@
 #version 450 core
 // Yarn pass, fragment stage: core-fiber texture on the core ribbons, cylinder normals on real
-// fibers; ambient (with distance AO) + diffuse + cylinder specular or Kajiya-Kay.
+// fibers; ambient (with distance AO) + diffuse + cylinder specular or Kajiya-Kay; under an
+// environment, N lights with shadow maps and an SH remainder through the ambient table.
 #include "render/yarn_common.glsl"
 #include "render/shading.glsl"
 #include "render/shadow.glsl"
+#include "render/environment.glsl"
 
 in GsOut {
 #include "render/gs_out.glsl"
@@ -27,12 +29,31 @@ uniform float self_shadow_density; // σ per ply radius
 uniform bool use_pbr;
 uniform bool depth_only;             // the shadow-map pass: coverage only
 uniform int color_mode;                // 0 yarn colour, 1 by fiber type, 2 by ply, 3 by LOD
+uniform float diffuse_on;              // light components (1 on, 0 off)
+uniform float specular_on;
+uniform float ambient_on;
 
 vec3 kind_color(float kind) {
     if (kind < 0.5 || kind > 3.5) return vec3(0.8, 0.8, 0.8);
     if (kind < 1.5) return vec3(0.2, 0.45, 0.9);
     if (kind < 2.5) return vec3(0.95, 0.6, 0.1);
     return vec3(0.9, 0.15, 0.15);
+}
+
+// One light's reflected radiance per unit light colour: the shading model's diffuse and
+// specular terms, each scaled by its component switch.
+vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao) {
+    if (use_pbr) {
+        // Multiple scattering inside the yarn as a diffuse term, single scattering per fiber.
+        vec3 single = marschner_fiber(T_shade, L, V, base);
+        return single * specular_on + base * 0.35 * max(dot(N, L), 0.0) * diffuse_on;
+    } else if (use_kajiya_kay) {
+        vec2 kk = kajiya_kay(T_shade, L, V, 38.0);
+        return base * kk.x * mix(1.0, ao, 0.5) * diffuse_on + vec3(0.6 * kk.y * specular_k / 0.2) * specular_on;
+    }
+    float diffuse = max(dot(N, L), 0.0);
+    float specular = cylinder_specular(T_shade, L, V, specular_k, specular_beta);
+    return base * diffuse * mix(1.0, ao, 0.5) * diffuse_on + vec3(specular) * specular_on;
 }
 
 void main() {
@@ -89,32 +110,45 @@ void main() {
     } else if (color_mode == 2) {
         base = vec3(0.9, 0.3, 0.2) * float(gs.ply == 0.0) + vec3(0.2, 0.8, 0.3) * float(gs.ply == 1.0) + vec3(0.2, 0.4, 0.95) * float(gs.ply >= 2.0);
     }
-    vec3 L = normalize(light_direction);
-    float ao = ao_enabled ? distance_ao(radial, ao_min) : 1.0;
-    if (ao_enabled && gs.kind > 3.5) {
-        // A whole-yarn ribbon: the AO of the fibers a camera sees of the yarn (coverage.rs).
-        ao = mix(ao_min, 1.0, yarn_visible_ao);
+    if (gs.kind > 3.5) {
+        q = N - dot(N, T) * T;
     }
-    float visibility = shadow_visibility(gs.position);
-    if (self_shadows_enabled) {
-        if (gs.kind > 3.5) {
-            q = N - dot(N, T) * T;
+    vec3 color;
+    if (env_light_count == 0) {
+        vec3 L = normalize(light_direction);
+        float ao = ao_enabled ? distance_ao(radial, ao_min) : 1.0;
+        if (ao_enabled && gs.kind > 3.5) {
+            // A whole-yarn ribbon: the AO of the fibers a camera sees of the yarn (coverage.rs).
+            ao = mix(ao_min, 1.0, yarn_visible_ao);
         }
-        visibility *= self_shadow(q, T, L, self_shadow_density);
-    }
-    vec3 direct;
-    if (use_pbr) {
-        // Multiple scattering inside the yarn as a diffuse term, single scattering per fiber.
-        vec3 single = marschner_fiber(T_shade, L, V, base);
-        direct = light_color * (single + base * 0.35 * max(dot(N, L), 0.0));
-    } else if (use_kajiya_kay) {
-        vec2 kk = kajiya_kay(T_shade, L, V, 38.0);
-        direct = light_color * (base * kk.x * mix(1.0, ao, 0.5) + vec3(0.6 * kk.y * specular_k / 0.2));
+        float visibility = shadow_visibility(gs.position);
+        if (self_shadows_enabled) {
+            visibility *= self_shadow(q, T, L, self_shadow_density);
+        }
+        vec3 direct = light_color * light_response(L, N, T_shade, V, base, ao);
+        color = base * ambient_color * ao * ambient_on + direct * visibility;
     } else {
-        float diffuse = max(dot(N, L), 0.0);
-        float specular = cylinder_specular(T_shade, L, V, specular_k, specular_beta);
-        direct = light_color * (base * diffuse * mix(1.0, ao, 0.5) + vec3(specular));
+        // Where the fragment is in its yarn's cross-section, in yarn radii (ambient table).
+        vec3 Ty = normalize(gs.yarn_tangent);
+        vec3 yarn_pos;
+        if (gs.kind < 0.5) {
+            yarn_pos = (gs.yarn_offset + q * yarn.ply_half_width) / ambient_yarn_radius;
+        } else if (gs.kind > 3.5) {
+            yarn_pos = 0.9 * normalize(q);
+        } else {
+            yarn_pos = gs.yarn_offset / ambient_yarn_radius;
+        }
+        // The SH remainder's irradiance at N, through the fiber-level ambient table.
+        float a = (ao_enabled && ambient_table_enabled) ? ambient_lookup(yarn_pos, Ty, N).g : 1.0;
+        color = base * sh9_irradiance(N) * a * ambient_on;
+        for (int i = 0; i < env_light_count; i++) {
+            vec3 L = env_light_direction[i];
+            float visibility = env_shadow_visibility(i, gs.position);
+            if (self_shadows_enabled) {
+                visibility *= ambient_table_enabled ? ambient_lookup(yarn_pos, Ty, L).r : self_shadow(q, T, L, self_shadow_density);
+            }
+            color += env_light_color[i] * light_response(L, N, T_shade, V, base, 1.0) * visibility;
+        }
     }
-    vec3 color = base * ambient_color * ao + direct * visibility;
     frag_color = vec4(color, depth_only ? 1.0 : alpha);
 }

@@ -82,6 +82,8 @@ void main() {
             gs.curve = te[i].curve;
             gs.ply = te[i].ply;
             gs.offset = te[i].offset;
+            gs.yarn_offset = te[i].yarn_offset;
+            gs.yarn_tangent = te[i].yarn_tangent;
             gs.lambda = lambda;
             gs.core_lambda = core_lambda;
             gl_Position = clip_from_world * vec4(q, 1.0);

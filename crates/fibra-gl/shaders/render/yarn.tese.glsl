@@ -37,5 +37,7 @@ void main() {
     te.t = gl_TessCoord.x;
     te.patch_id = float(gl_PrimitiveID);
     te.offset = v.offset;
+    te.yarn_offset = v.yarn_offset;
+    te.yarn_tangent = v.yarn_tangent;
     gl_Position = clip_from_world * vec4(v.position, 1.0);
 }

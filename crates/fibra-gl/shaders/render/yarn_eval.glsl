@@ -16,6 +16,8 @@ struct YarnVertex {
     float radial;    // distance from the ply center / ply half-width
     float z;         // yarn-space z
     vec3 offset;     // from the ply center, world, in ply half-widths (self-shadows)
+    vec3 yarn_offset; // from the yarn center, world, yarn units (a core: its ply center)
+    vec3 yarn_tangent; // the yarn center's tangent, world, unit
 };
 
 // Yarn-space position of line `fiber` (−1 = the core) of ply `ply` at z.
@@ -44,6 +46,8 @@ YarnVertex eval_yarn_center(vec4 cp[4], vec3 n1, vec3 n2, float t) {
     v.ply = 0.0;
     v.radial = 0.8;
     v.offset = vec3(0.0);
+    v.yarn_offset = vec3(0.0);
+    v.yarn_tangent = v.tangent;
     v.z = segment_arc_length(t, cp[1].w, cp[2].w, length(m1) / yarn.yarn_scale, length(m2) / yarn.yarn_scale);
     return v;
 }
@@ -78,6 +82,8 @@ YarnVertex eval_yarn_vertex(vec4 cp[4], vec3 n1, vec3 n2, float t, int ply, int 
     v.radial = length(p.xy - c.xy) / yarn.ply_half_width;
     vec2 o = (p.xy - c.xy) / yarn.ply_half_width;
     v.offset = o.x * N + o.y * B;
+    v.yarn_offset = p.x * N + p.y * B;
+    v.yarn_tangent = T;
     v.z = z;
     return v;
 }

@@ -131,6 +131,18 @@ pub struct ViewArgs {
     /// Target screen length of one fiber segment, pixels (the tessellation's segment count).
     #[arg(long, default_value_t = 3.0)]
     pub segment_px: f32,
+    /// Environment lighting (--env and its options).
+    #[command(flatten)]
+    pub light_env: crate::env_args::EnvArgs,
+    /// Leave the lights' diffuse term out (to look at the light components one by one).
+    #[arg(long)]
+    pub no_diffuse: bool,
+    /// Leave the lights' specular term out.
+    #[arg(long)]
+    pub no_specular: bool,
+    /// Leave the ambient term out (the constant ambient, or the environment's remainder).
+    #[arg(long)]
+    pub no_ambient: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -231,6 +243,9 @@ impl ViewArgs {
             shadows: self.shadows,
             self_shadows: self.self_shadows,
             pbr: self.pbr,
+            diffuse: !self.no_diffuse,
+            specular: !self.no_specular,
+            ambient: !self.no_ambient,
             lod_width_px: self.lod_px,
             yarn_lod_px: self.yarn_lod_px,
             segment_px: self.segment_px,
@@ -273,6 +288,7 @@ impl ViewArgs {
         if !(self.lod_px.is_finite() && self.lod_px > 0.0) {
             bail!("--lod-px must be a positive number, got {}", self.lod_px);
         }
+        self.light_env.validate()?;
         Ok(())
     }
 }
@@ -306,6 +322,26 @@ pub fn cloth_of(
             ))
         }
     }
+}
+
+/// The fiber-level ambient table of `cloth`'s yarn type (computed once per type and seed,
+/// cached), uploaded to `renderer`.
+pub fn upload_ambient_table(renderer: &mut YarnRenderer, cloth: &Cloth) -> Result<()> {
+    let t = fibra_gen::cached_ambient_table(
+        &cloth.params,
+        cloth.seed,
+        &cloth.table,
+        &fibra_gen::AmbientTableOptions::default(),
+    );
+    let rg8 = t.rg8();
+    renderer.set_ambient_table(fibra_gl::yarn_renderer::AmbientImage {
+        radial: t.radial_bins,
+        azimuth: t.azimuth_bins,
+        polar: t.polar_bins,
+        yarn_radius: t.yarn_radius,
+        rg8: &rg8,
+    })?;
+    Ok(())
 }
 
 /// What a render measured.
@@ -373,7 +409,11 @@ pub fn render_with<T>(
         normal_depth_coverage: &core.normal_depth_coverage,
         direction_radial: &core.direction_radial,
     };
-    let renderer = YarnRenderer::new(&gl, cloth, core_img, colors, yarn_program(&gl, None)?)?;
+    let mut renderer = YarnRenderer::new(&gl, cloth, core_img, colors, yarn_program(&gl, None)?)?;
+    let environment = view.light_env.split(up)?;
+    if environment.is_some() {
+        upload_ambient_table(&mut renderer, cloth)?;
+    }
     let camera = view.camera(up, cloth);
     let target = new_target_as(
         &gl,
@@ -384,7 +424,10 @@ pub fn render_with<T>(
         },
         format,
     )?;
-    let settings = view.settings();
+    let settings = RenderSettings {
+        environment,
+        ..view.settings()
+    };
     let mut queries = Queries::new(&gl)?;
     let mut last = None;
     let mut times = Vec::new();

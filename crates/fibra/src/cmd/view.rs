@@ -100,6 +100,7 @@ pub fn run(a: Args) -> Result<()> {
         .map(|s| fibra_viewer::params::split_assignment(s).map(|(k, v)| (k.into(), v.into())))
         .collect::<Result<Vec<_>, _>>()?;
     let v = &a.view;
+    let options_up = model.up_dimension;
     let options = ViewerOptions {
         model,
         setup: YarnSetup {
@@ -120,7 +121,10 @@ pub fn run(a: Args) -> Result<()> {
             zoom: v.zoom,
             aspect: v.width as f32 / v.height as f32,
         },
-        settings: v.settings(),
+        settings: fibra_gl::RenderSettings {
+            environment: v.light_env.split(options_up)?,
+            ..v.settings()
+        },
         colors,
         width: v.width,
         height: v.height,
