@@ -60,7 +60,7 @@ impl Default for AmbientTableOptions {
             radial_bins: 8,
             azimuth_bins: 16,
             polar_bins: 8,
-            rays_per_cell: 128,
+            rays_per_cell: 256,
             length_radii: 24,
         }
     }
@@ -286,6 +286,12 @@ impl YarnGeometry {
             return false;
         }
         side
+    }
+
+    /// Bytes the capsules and their grid hold while the table is computed.
+    pub fn bytes(&self) -> usize {
+        self.segments.len() * std::mem::size_of::<(Vec3, Vec3)>()
+            + (self.grid.items.len() + self.grid.start.len()) * 4
     }
 
     /// [`YarnGeometry::escapes`] by testing every segment (the brute force the tests compare

@@ -108,6 +108,9 @@ impl ShadowMap {
             let fbo = gl
                 .create_framebuffer()
                 .map_err(create("shadow framebuffer"))?;
+            // The check binds the map's framebuffer: the caller's binding is put back.
+            let previous = gl.get_parameter_i32(glow::DRAW_FRAMEBUFFER_BINDING);
+            let previous = std::num::NonZeroU32::new(previous as u32).map(glow::NativeFramebuffer);
             gl.bind_framebuffer(glow::FRAMEBUFFER, Some(fbo));
             gl.framebuffer_texture_2d(
                 glow::FRAMEBUFFER,
@@ -119,7 +122,7 @@ impl ShadowMap {
             gl.draw_buffers(&[glow::NONE]);
             gl.read_buffer(glow::NONE);
             let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
-            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            gl.bind_framebuffer(glow::FRAMEBUFFER, previous);
             if status != glow::FRAMEBUFFER_COMPLETE {
                 gl.delete_framebuffer(fbo);
                 gl.delete_texture(depth);

@@ -192,3 +192,27 @@ fn the_light_count_changes_the_picture_and_one_light_is_the_key() {
         .count();
     assert_eq!(lit, 0, "{lit} pixels lit by a black environment");
 }
+
+/// The classic light's shadow map still works beside the environment's (its framebuffer is
+/// created mid-frame: the caller's target must be bound again afterwards).
+#[test]
+fn the_classic_shadow_map_still_darkens() {
+    let Some((_ctx, gl)) = common::context() else {
+        return;
+    };
+    let (r, cam, _cloth) = setup(&gl);
+    let plain = render_frame(&r, &cam, &RenderSettings::default(), SIZE)
+        .unwrap()
+        .0;
+    let shadowed = RenderSettings {
+        shadows: true,
+        ..Default::default()
+    };
+    let img = render_frame(&r, &cam, &shadowed, SIZE).unwrap().0;
+    assert!(
+        mean(&img) < mean(&plain) - 0.2,
+        "{} {}",
+        mean(&img),
+        mean(&plain)
+    );
+}

@@ -16,7 +16,7 @@ pub struct EnvArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub env_rotate: f32,
     /// Multiply the environment's radiance.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub env_scale: f32,
     /// Directional lights the environment is split into (1–16), each with a shadow map under
     /// --shadows; the rest is a spherical-harmonics remainder.

@@ -49,6 +49,9 @@ enum Command {
     Reference(cmd::reference::Args),
     /// Mean FLIP (perceptual difference) of two PNGs, and the error map.
     Compare(cmd::compare::Args),
+    /// An environment light: write it (.exr), print its lights and remainder; time the
+    /// fiber-level ambient table of yarn types.
+    Env(cmd::env::Args),
     /// Open a window with the cloth and every yarn parameter live (default: the knit sample).
     #[cfg(feature = "viewer")]
     View(cmd::view::Args),
@@ -66,6 +69,7 @@ fn main() {
         Command::Render(a) => cmd::render::run(a),
         Command::Reference(a) => cmd::reference::run(a),
         Command::Compare(a) => cmd::compare::run(a),
+        Command::Env(a) => cmd::env::run(a),
         #[cfg(feature = "viewer")]
         Command::View(a) => cmd::view::run(a),
     };

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod compare;
+pub mod env;
 pub mod generate;
 pub mod info;
 pub mod knit;
