@@ -215,3 +215,29 @@ fn bad_set_keys_fail_before_a_window_opens() {
         assert_one_line_error(&o, set, &[named]);
     }
 }
+
+/// `fibra view --env` lights the window as `fibra render --env` lights its PNG (the lights,
+/// their shadow maps and the ambient table uploaded with the cloth).
+#[test]
+fn the_window_under_an_environment_matches_the_headless_render() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let env = [
+        "--env",
+        "builtin:studio",
+        "--env-lights",
+        "4",
+        "--shadows",
+        "--self-shadows",
+    ];
+    let headless = render(dir.path(), "headless.png", WINDOW, &env);
+    let mut extra = vec!["--no-panel"];
+    extra.extend_from_slice(&env);
+    let (_, _, window) = view(&x, dir.path(), "window.png", WINDOW, &extra);
+    compare("window vs headless under the studio", &window, &headless);
+    let plain = render(dir.path(), "plain.png", WINDOW, &[]);
+    assert!(
+        fibra_gl::mean_abs_diff(&window, &plain) > 1.0,
+        "the environment changed nothing"
+    );
+}
