@@ -150,3 +150,33 @@ fn bad_environment_options_are_one_line_errors() {
     );
     assert_one_line_error(&run_in(d, &["env"]), "env alone", &["--env"]);
 }
+
+#[test]
+fn sequences_take_the_environment_and_reference_refuses_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The first frame of an environment-lit turntable is the environment-lit still.
+    std::fs::create_dir(d.join("seq")).unwrap();
+    std::fs::create_dir(d.join("plain")).unwrap();
+    render(
+        d,
+        &[
+            "--env",
+            "builtin:studio",
+            "--turntable",
+            "2",
+            "-o",
+            "seq/%04d.png",
+        ],
+    );
+    render(d, &["--env", "builtin:studio", "-o", "still.png"]);
+    render(d, &["--turntable", "2", "-o", "plain/%04d.png"]);
+    let first = png(&d.join("seq/0000.png"));
+    assert_eq!(first, png(&d.join("still.png")));
+    assert_ne!(first, png(&d.join("plain/0000.png")));
+    let tiny = ["--width", "64", "--height", "48"];
+    let mut args = vec!["reference", "--exact"];
+    args.extend_from_slice(&tiny);
+    args.extend_from_slice(&["--env", "builtin:studio", "-o", "r.png"]);
+    assert_one_line_error(&run_in(d, &args), "reference --env", &["--env"]);
+}

@@ -183,7 +183,10 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
             msaa: view.msaa,
         },
     )?;
-    let settings = view.settings();
+    let settings = fibra_gl::RenderSettings {
+        environment: view.light_env.split(seq.up)?,
+        ..view.settings()
+    };
     let mut writer = FrameWriter::create(out, view.width, view.height, seq.fps)?;
     let bar = progress::bar(count, "frames");
     let start = Instant::now();
@@ -204,13 +207,12 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
         let next = next.or_else(|| pending.take());
         if let Some(c) = next {
             drop(renderer.take());
-            renderer = Some(YarnRenderer::new(
-                &gl,
-                &c,
-                core_img(),
-                seq.colors,
-                yarn_program(&gl, None)?,
-            )?);
+            let mut r =
+                YarnRenderer::new(&gl, &c, core_img(), seq.colors, yarn_program(&gl, None)?)?;
+            if settings.environment.is_some() {
+                crate::cmd::render::upload_ambient_table(&mut r, &c)?;
+            }
+            renderer = Some(r);
         }
         build_s += t0.elapsed().as_secs_f64();
         let r = renderer.as_ref().context("no cloth for the first frame")?;

@@ -66,6 +66,11 @@ pub fn camera_of(up: u8, cloth: &Cloth, view: &ViewArgs) -> Camera {
 
 fn check_output(a: &Args) -> Result<()> {
     a.view.validate()?;
+    if a.view.light_env.env.is_some() {
+        // The path tracer and the exact pass do not take an environment yet: refused rather
+        // than ignored.
+        bail!("--env is for fibra render and fibra view; fibra reference does not take an environment yet");
+    }
     a.hdr.validate(&a.output)?;
     if a.hdr.wants_float(&a.output) && !a.exact {
         bail!("EXR output, --tonemap and --exposure need --exact (the path tracer writes a PNG)");
