@@ -63,3 +63,15 @@ vec2 ambient_lookup(vec3 yarn_pos, vec3 Ty, vec3 w) {
     vec3 st = vec3(clamp(r, 0.0, 1.0), (dphi + FIBRA_PI) / FIBRA_TAU, 0.5 * (ct + 1.0));
     return texture(ambient_table, st).rg;
 }
+
+// Visibility v seen through the light the yarn's own fibers pass on (interreflection between
+// fibers of albedo rho): Jimenez, Wu, Pesce & Jarabo, "Practical Real-Time Strategies for
+// Accurate Indirect Occlusion" (SIGGRAPH 2016 course; GTAO), Eq. 10, the cubic fit of
+// multi-bounce occlusion, max(v, ((a v + b) v + c) v) with a = 2.0404 rho - 0.3324,
+// b = -4.7951 rho + 0.6417, c = 2.7552 rho + 0.6903, per colour channel.
+vec3 multi_bounce(float v, vec3 rho) {
+    vec3 a = 2.0404 * rho - 0.3324;
+    vec3 b = -4.7951 * rho + 0.6417;
+    vec3 c = 2.7552 * rho + 0.6903;
+    return max(vec3(v), ((a * v + b) * v + c) * v);
+}

@@ -139,13 +139,15 @@ void main() {
             yarn_pos = gs.yarn_offset / ambient_yarn_radius;
         }
         // The SH remainder's irradiance at N, through the fiber-level ambient table.
-        float a = (ao_enabled && ambient_table_enabled) ? ambient_lookup(yarn_pos, Ty, N).g : 1.0;
+        // The table's visibilities are of opaque fibers; what the fibers pass on between them
+        // is added back by the multi-bounce fit (environment.glsl multi_bounce).
+        vec3 a = (ao_enabled && ambient_table_enabled) ? multi_bounce(ambient_lookup(yarn_pos, Ty, N).g, base) : vec3(1.0);
         color = base * sh9_irradiance(N) * a * ambient_on;
         for (int i = 0; i < env_light_count; i++) {
             vec3 L = env_light_direction[i];
-            float visibility = env_shadow_visibility(i, gs.position);
+            vec3 visibility = vec3(env_shadow_visibility(i, gs.position));
             if (self_shadows_enabled) {
-                visibility *= ambient_table_enabled ? ambient_lookup(yarn_pos, Ty, L).r : self_shadow(q, T, L, self_shadow_density);
+                visibility *= ambient_table_enabled ? multi_bounce(ambient_lookup(yarn_pos, Ty, L).r, base) : vec3(self_shadow(q, T, L, self_shadow_density));
             }
             color += env_light_color[i] * light_response(L, N, T_shade, V, base, 1.0) * visibility;
         }
