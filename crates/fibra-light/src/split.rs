@@ -54,7 +54,7 @@ pub struct Sh9 {
 }
 
 /// The 9 real SH basis functions at unit `d` (Ramamoorthi & Hanrahan 2001, Eq. 3 constants).
-/// The GLSL twin is `sh9_basis` in `shaders/render/environment.glsl`.
+/// The GLSL twin is inlined in `sh9_irradiance` (`shaders/render/environment.glsl`).
 pub fn sh9_basis(d: Vec3) -> [f32; 9] {
     let (x, y, z) = (d.x, d.y, d.z);
     [
