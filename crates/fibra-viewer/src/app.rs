@@ -376,7 +376,8 @@ impl App {
         let (mut lo, mut hi, mut up) = (built.lo, built.hi, built.model.up_dimension);
         let (model, took, frame) = (Arc::clone(&built.model), built.took, built.frame);
         let warnings = built.cloth.warnings.join("; ");
-        match GpuScene::upload(&g.win.gl, built, &self.ui.colors) {
+        let ambient = self.ui.settings.environment.is_some();
+        match GpuScene::upload(&g.win.gl, built, &self.ui.colors, ambient) {
             Ok(s) => g.scene = Some(s),
             Err(e) => {
                 self.message(e.to_string(), true);
@@ -578,7 +579,13 @@ impl App {
             return Ok(());
         };
         if let Some(old) = g.scene.take() {
-            g.scene = Some(GpuScene::upload(&g.win.gl, old.built, &self.ui.colors)?);
+            let ambient = self.ui.settings.environment.is_some();
+            g.scene = Some(GpuScene::upload(
+                &g.win.gl,
+                old.built,
+                &self.ui.colors,
+                ambient,
+            )?);
         }
         Ok(())
     }

@@ -193,7 +193,10 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
             msaa: view.msaa,
         },
     )?;
-    let settings = view.settings();
+    let settings = fibra_gl::RenderSettings {
+        environment: view.light_env.split(seq.up)?,
+        ..view.settings()
+    };
     let mut writer = FrameWriter::create(out, view.width, view.height, seq.fps)?;
     let bar = progress::bar(count, "frames");
     let start = Instant::now();
@@ -214,16 +217,21 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
         let next = next.or_else(|| pending.take());
         if let Some(c) = next {
             match renderer.as_mut() {
-                // Same curves and control points: only the control points are uploaded again.
+                // Same curves and control points: only the control points are uploaded again
+                // (the fiber tables, the core texture and the ambient table stay).
                 Some(r) => r.set_pose(&c)?,
                 None => {
-                    renderer = Some(YarnRenderer::new(
+                    let mut r = YarnRenderer::new(
                         &gl,
                         &c,
                         core_img(),
                         seq.colors,
                         yarn_program(&gl, None)?,
-                    )?)
+                    )?;
+                    if settings.environment.is_some() {
+                        crate::cmd::render::upload_ambient_table(&mut r, &c)?;
+                    }
+                    renderer = Some(r);
                 }
             }
         }
