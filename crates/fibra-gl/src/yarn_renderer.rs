@@ -93,9 +93,13 @@ pub struct RenderSettings {
     pub self_shadows: bool,
     /// Optical density of a ply per ply radius, for self-shadows.
     pub self_shadow_density: f32,
-    /// The physically based fiber model (Marschner et al. 2003 lobes) instead of the
-    /// cylinder specular.
+    /// The physically based fiber model (Chiang et al. 2016, the path tracer's hair BSDF)
+    /// instead of the cylinder specular.
     pub pbr: bool,
+    /// The fiber material of the physically based model (the path tracer reads the same).
+    pub fiber: fibra_model::material::FiberMaterial,
+    /// Albedo scale of the physically based model's between-fiber (diffuse) term.
+    pub pbr_multiple: f32,
     /// Patches per draw at most (None: as many as the vertex bound allows).
     pub max_patches_per_draw: Option<u32>,
 }
@@ -129,10 +133,21 @@ impl Default for RenderSettings {
             self_shadows: false,
             self_shadow_density: 1.2,
             pbr: false,
+            fiber: fibra_model::material::FiberMaterial::default(),
+            pbr_multiple: PBR_MULTIPLE,
             max_patches_per_draw: None,
         }
     }
 }
+
+/// The physically based model's between-fiber term: light scattered from fiber to fiber
+/// inside the yarn, as a diffuse lobe of albedo `PBR_MULTIPLE` × the yarn colour. Chiang et
+/// al.'s colour fit makes a fiber mass's multiply scattered albedo the yarn colour (1×); 1.6
+/// is what brings the path tracer's brightness with `--shadows --self-shadows` on (measured,
+/// FIDELITY.md "One material": 0.35 left the yarns 41–68 % and the swatch 45 % too dark; 1.0,
+/// 1.6, 2.0 gave swatch FLIP 0.274, 0.266, 0.297): the closed-form self-shadow dims light that
+/// in the path tracer diffuses through the ply, and stands in for that.
+pub const PBR_MULTIPLE: f32 = 1.6;
 
 /// The GLSL `#define`s the yarn shaders read, all from Rust constants.
 pub fn yarn_defines() -> ShaderDefines {
@@ -703,7 +718,24 @@ pub fn set_shading_uniforms(program: &Program, s: &RenderSettings) -> Result<(),
     set("color_mode", s.color_mode.into())?;
     set("self_shadows_enabled", flag(s.self_shadows).into())?;
     set("self_shadow_density", s.self_shadow_density.into())?;
-    set("use_pbr", flag(s.pbr).into())
+    set("use_pbr", flag(s.pbr).into())?;
+    set("pbr_multiple", s.pbr_multiple.into())?;
+    set_fiber_uniforms(program, &s.fiber.shading())
+}
+
+/// The fiber material's uniforms (`shaders/render/shading.glsl`, `chiang_fiber`).
+pub fn set_fiber_uniforms(
+    program: &Program,
+    f: &fibra_model::material::FiberShading,
+) -> Result<(), GlError> {
+    let set = |name: &str, v: crate::UniformValue| program.set_uniform_if_used(name, v);
+    set("fiber_v", f.v.into())?;
+    set("fiber_s", f.s.into())?;
+    set("fiber_eta", f.eta.into())?;
+    set("fiber_tilt", f.tilt.into())?;
+    set("fiber_sigma_a", Vec3::from_array(f.sigma_a).into())?;
+    set("fiber_sigma_from_color", (f.sigma_from_color as i32).into())?;
+    set("fiber_color_denominator", f.color_denominator.into())
 }
 
 /// A new buffer object, or a one-line error.

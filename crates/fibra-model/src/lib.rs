@@ -6,10 +6,12 @@
 //!   equation group, each the twin of a GLSL function of the same name in `shaders/yarn/`.
 //! - [`mesh`]: a triangle mesh with a UV unwrap, the garment a knit is laid on.
 //! - [`params`] and [`presets`]: the model's parameters and the nine fitted presets.
+//! - [`material`]: the fiber material both renderers read, with measured defaults per yarn.
 //! - [`gpu`]: `#[repr(C)]` mirrors of the structs the renderer uploads.
 
 pub mod cloth;
 pub mod curve;
+pub mod material;
 pub mod mesh;
 pub mod params;
 pub mod presets;

@@ -1,7 +1,9 @@
-//! Where the frames of a sequence go: a PNG sequence, an animated GIF or an H.264 MP4, picked
-//! by the output's extension.
+//! Where the frames of a sequence go: a PNG sequence, an EXR sequence, an animated GIF or an
+//! H.264 MP4, picked by the output's extension.
 //!
 //! How it works:
+//! - An EXR sequence (`out/%04d.exr`) is like a PNG sequence, each frame linear radiance
+//!   (RGBA32F, see [`crate::hdr_out::exr_bytes`]) from a float target, written atomically.
 //! - A PNG sequence (`out/%04d.png`, printf-style `%d` / `%0Nd`) writes each frame at once, by
 //!   its absolute frame number (so the parts of a job split with `--frame-range` join), each
 //!   atomically (temporary name, renamed when complete). An interrupted run keeps every frame
@@ -29,6 +31,8 @@ pub enum OutputKind {
     Png,
     /// A PNG per frame: the path holds a printf pattern (`%04d`).
     PngSequence,
+    /// A linear-radiance OpenEXR per frame: the path holds a printf pattern (`%04d`).
+    ExrSequence,
     Gif,
     Mp4,
 }
@@ -41,10 +45,11 @@ impl OutputKind {
         match ext.as_deref() {
             Some("png") if frame_pattern(path).is_some() => Ok(OutputKind::PngSequence),
             Some("png") => Ok(OutputKind::Png),
+            Some("exr") if frame_pattern(path).is_some() => Ok(OutputKind::ExrSequence),
             Some("gif") => Ok(OutputKind::Gif),
             Some("mp4") => Ok(OutputKind::Mp4),
             _ => bail!(
-                "the output must be .png, a PNG sequence such as out/%04d.png, .gif or .mp4: {}",
+                "the output must be .png, a PNG or EXR sequence such as out/%04d.png, .gif or .mp4: {}",
                 path.display()
             ),
         }
@@ -59,6 +64,8 @@ impl OutputKind {
         let px = width as u64 * height as u64;
         let per_frame = match self {
             OutputKind::Png | OutputKind::PngSequence => px * 4 + 1024,
+            // 16 bytes a pixel before the (lossless) compression.
+            OutputKind::ExrSequence => px * 16 + 1024,
             OutputKind::Gif => px + 1024,
             OutputKind::Mp4 => px / 10 + 1024,
         };
@@ -116,6 +123,7 @@ fn temporary(path: &Path) -> Result<PathBuf> {
 enum Encoder {
     Png(PathBuf),
     PngSequence((String, usize, String)),
+    ExrSequence((String, usize, String)),
     Gif {
         tmp: PathBuf,
         encoder: Option<gif::Encoder<std::io::BufWriter<std::fs::File>>>,
@@ -153,6 +161,9 @@ impl FrameWriter {
             OutputKind::Png => Encoder::Png(out.to_path_buf()),
             OutputKind::PngSequence => Encoder::PngSequence(
                 frame_pattern(out).context("a PNG sequence needs a %d pattern")?,
+            ),
+            OutputKind::ExrSequence => Encoder::ExrSequence(
+                frame_pattern(out).context("an EXR sequence needs a %d pattern")?,
             ),
             OutputKind::Gif => {
                 if width > u16::MAX as u32 || height > u16::MAX as u32 {
@@ -246,6 +257,9 @@ impl FrameWriter {
             Encoder::PngSequence(pat) => {
                 fibra_gl::write_png(&pattern_path(pat, n), w, h, rgba)?;
             }
+            Encoder::ExrSequence(_) => {
+                bail!("an EXR sequence takes linear frames, not RGBA8")
+            }
             Encoder::Gif {
                 encoder, delay_cs, ..
             } => {
@@ -272,11 +286,29 @@ impl FrameWriter {
         Ok(())
     }
 
+    /// Whether this writer takes linear float frames ([`FrameWriter::frame_linear`]).
+    pub fn wants_linear(&self) -> bool {
+        matches!(self.encoder, Encoder::ExrSequence(_))
+    }
+
+    /// Add frame number `n` of an EXR sequence: linear RGBA floats (top row first), RGB × `scale`.
+    pub fn frame_linear(&mut self, n: u64, linear: &[f32], scale: f32) -> Result<()> {
+        let Encoder::ExrSequence(pat) = &self.encoder else {
+            bail!("only an EXR sequence takes linear frames");
+        };
+        let path = pattern_path(pat, n);
+        let bytes = crate::hdr_out::exr_bytes(self.width, self.height, linear, scale)?;
+        fibra_io::atomic::write_atomic(&path, &bytes)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        self.written += 1;
+        Ok(())
+    }
+
     /// Complete the output: close the encoder and rename the temporary file onto the target.
     pub fn finish(mut self) -> Result<u64> {
         let out = self.out.clone();
         match &mut self.encoder {
-            Encoder::Png(_) | Encoder::PngSequence(_) => {}
+            Encoder::Png(_) | Encoder::PngSequence(_) | Encoder::ExrSequence(_) => {}
             Encoder::Gif { tmp, encoder, .. } => {
                 let enc = encoder.take().context("GIF encoder closed")?;
                 let file = enc

@@ -108,6 +108,46 @@ fn reference_exact_shares_the_hdr_outputs() {
 }
 
 #[test]
+fn an_exr_sequence_is_the_still_exrs_frame_by_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("seq")).unwrap();
+    std::fs::create_dir(d.join("ev")).unwrap();
+    render(d, &["render"], &["--turntable", "3", "-o", "seq/%04d.exr"]);
+    let names: Vec<String> = (0..3).map(|i| format!("{i:04}.exr")).collect();
+    assert_eq!(entries(&d.join("seq")), names);
+    // Frame 0 is the still EXR (the same linear floats), frame 1 another view.
+    render(d, &["render"], &["-o", "still.exr"]);
+    let (w, h, f0) = exr(&d.join("seq/0000.exr"));
+    assert_eq!((w, h), (64, 48));
+    let (_, _, still) = exr(&d.join("still.exr"));
+    assert_eq!(f0, still, "frame 0 of the sequence vs the still EXR");
+    let (_, _, f1) = exr(&d.join("seq/0001.exr"));
+    assert_ne!(f0, f1, "the turntable's frames differ");
+    // Linear, as the PNG sequence's frames say once encoded.
+    render(d, &["render"], &["--turntable", "3", "-o", "seq/%04d.png"]);
+    let diff = mean_rgb_diff(&encode(&f1, |c| c), &png(&d.join("seq/0001.png")));
+    assert!(
+        diff <= 1.0,
+        "EXR frame 1 → sRGB vs PNG frame 1: {diff:.3}/255"
+    );
+    // --exposure scales an EXR sequence's radiance as it does a still's.
+    render(
+        d,
+        &["render"],
+        &["--turntable", "3", "--exposure", "1", "-o", "ev/%04d.exr"],
+    );
+    let (_, _, e1) = exr(&d.join("ev/0001.exr"));
+    for (i, (x, y)) in f1.iter().zip(&e1).enumerate() {
+        let want = if i % 4 == 3 { *x } else { 2.0 * x };
+        assert!(
+            (y - want).abs() <= 1e-6 * want.abs().max(1.0),
+            "{i}: {y} vs {want}"
+        );
+    }
+}
+
+#[test]
 fn tone_curves_change_the_png_as_the_formula_says() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

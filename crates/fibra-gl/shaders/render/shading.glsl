@@ -43,32 +43,135 @@ float self_shadow(vec3 q, vec3 T, vec3 L, float sigma) {
     return exp(-sigma * min(chord / len, 4.0));
 }
 
-// A physically based fiber model after Marschner, Jensen, Cammarano, Worley & Hanrahan,
-// "Light Scattering from Human Hair Fibers", SIGGRAPH 2003: lobes R (surface reflection),
-// TT (transmission) and TRT (internal reflection) with normalized Gaussian longitudinal terms
-// M_p(θ_h − α_p) of width β_p, azimuthal terms N_R = N_TRT = cos(φ/2)/4 and a Gaussian N_TT
-// around φ = π; divided by cos²θ_d. The colour tints the lobes that pass through the fiber.
-float fiber_gauss(float x, float beta) {
-    return exp(-x * x / (2.0 * beta * beta)) / (beta * 2.5066283);
+// The physically based fiber model: the hair BSDF of Chiang, Bitterli, Tappan & Burley, "A
+// Practical and Controllable Hair and Fur Model for Production Path Tracing" (EGSR 2016), term
+// for term as Mitsuba 3's `hair` plugin evaluates it (the path tracer's material), with the
+// same parameters (fibra-model `FiberMaterial::shading`): lobes p = 0 (R), 1 (TT), 2 (TRT) and
+// the remainder, each M_p(θ_i, θ_o) · A_p · N_p(Δφ), the remainder's N being 1/(2π).
+// - M_p: d'Eon, Francois, Hill, Letteri & Aubry 2011 (longitudinal, variance v_p; v_TT = v/4,
+//   v_TRT = 4v), with the incoming direction rotated by the cuticle tilt (−2α, α, 4α);
+// - A_p: dielectric Fresnel F at cos θ_o·cos γ_o, A_0 = F, A_1 = (1 − F)² T, A_2 = A_1 T F,
+//   A_3 = A_2 F T / (1 − T F), T = exp(−σ_a · 2 cos γ_t / cos θ_t);
+// - N_p: a logistic of scale s trimmed to [−π, π] around Φ = 2p γ_t − 2γ_o + pπ.
+// h is where the view ray meets the fiber across its width (sin γ_o): from the shading normal.
+uniform float fiber_v;
+uniform float fiber_s;
+uniform float fiber_eta;
+uniform float fiber_tilt;
+uniform vec3 fiber_sigma_a;
+uniform bool fiber_sigma_from_color;
+uniform float fiber_color_denominator;
+
+// σ_a of a fiber mass of linear colour c (Chiang et al. 2016's fit, fibra-model `hair_sigma_a`).
+vec3 fiber_sigma_a_of(vec3 c) {
+    if (!fiber_sigma_from_color) {
+        return fiber_sigma_a;
+    }
+    vec3 l = log(clamp(c, vec3(1e-6), vec3(1.0))) / fiber_color_denominator;
+    return l * l;
 }
 
-vec3 marschner_fiber(vec3 T, vec3 L, vec3 V, vec3 albedo) {
-    float theta_i = asin(clamp(dot(L, T), -1.0, 1.0));
-    float theta_o = asin(clamp(dot(V, T), -1.0, 1.0));
-    float theta_h = 0.5 * (theta_i + theta_o);
-    float theta_d = 0.5 * (theta_o - theta_i);
-    vec3 lp = L - dot(L, T) * T;
+// Modified Bessel function I0 and its logarithm (series and asymptotic forms, pbrt-v3 §hair).
+float fiber_i0(float x) {
+    float val = 0.0;
+    float x2i = 1.0;
+    float ifact = 1.0;
+    float i4 = 1.0;
+    for (int i = 0; i < 10; ++i) {
+        if (i > 1) ifact *= float(i);
+        val += x2i / (i4 * ifact * ifact);
+        x2i *= x * x;
+        i4 *= 4.0;
+    }
+    return val;
+}
+
+float fiber_log_i0(float x) {
+    if (x > 12.0) {
+        return x + 0.5 * (-log(2.0 * FIBRA_PI) + log(1.0 / x) + 1.0 / (8.0 * x));
+    }
+    return log(fiber_i0(x));
+}
+
+float fiber_mp(float cos_i, float cos_o, float sin_i, float sin_o, float v) {
+    float a = cos_i * cos_o / v;
+    float b = sin_i * sin_o / v;
+    if (v <= 0.1) {
+        return exp(fiber_log_i0(a) - b - 1.0 / v + 0.6931 + log(1.0 / (2.0 * v)));
+    }
+    return exp(-b) * fiber_i0(a) / (sinh(1.0 / v) * 2.0 * v);
+}
+
+float fiber_logistic(float x, float s) {
+    x = abs(x);
+    float e = exp(-x / s);
+    return e / (s * (1.0 + e) * (1.0 + e));
+}
+
+float fiber_logistic_cdf(float x, float s) {
+    return 1.0 / (1.0 + exp(-x / s));
+}
+
+float fiber_np(float dphi, float p, float s, float gamma_o, float gamma_t) {
+    float d = dphi - (2.0 * p * gamma_t - 2.0 * gamma_o + p * FIBRA_PI);
+    d = d - FIBRA_TAU * floor((d + FIBRA_PI) / FIBRA_TAU);
+    return fiber_logistic(d, s) / (fiber_logistic_cdf(FIBRA_PI, s) - fiber_logistic_cdf(-FIBRA_PI, s));
+}
+
+float fiber_fresnel(float cos_i, float eta) {
+    float c = clamp(cos_i, 0.0, 1.0);
+    float sin_t2 = (1.0 - c * c) / (eta * eta);
+    if (sin_t2 >= 1.0) return 1.0;
+    float cos_t = sqrt(1.0 - sin_t2);
+    float rs = (c - eta * cos_t) / (c + eta * cos_t);
+    float rp = (eta * c - cos_t) / (eta * c + cos_t);
+    return 0.5 * (rs * rs + rp * rp);
+}
+
+// The BSDF value times the cosine term (what Mitsuba's `hair` eval returns): the radiance
+// toward V is this × the irradiance from L. T: fiber axis; N: shading normal (sets h).
+vec3 chiang_fiber(vec3 T, vec3 N, vec3 L, vec3 V, vec3 sigma_a) {
     vec3 vp = V - dot(V, T) * T;
-    float cos_phi = clamp(dot(lp, vp) / max(length(lp) * length(vp), 1e-6), -1.0, 1.0);
-    float phi = acos(cos_phi);
-    float cos_half = cos(0.5 * phi);
-    float inv_cd2 = 1.0 / max(cos(theta_d) * cos(theta_d), 0.05);
-    const float A_R = 0.15;
-    const float BETA_R = 0.14;   // 8°
-    const float BETA_TT = 0.07;  // 4°
-    const float GAMMA_TT = 0.5;  // 29°
-    float r = A_R * fiber_gauss(theta_h + 0.09, BETA_R) * 0.25 * cos_half;
-    vec3 tt = albedo * fiber_gauss(theta_h - 0.045, BETA_TT) * fiber_gauss(FIBRA_PI - phi, GAMMA_TT) * 0.6;
-    vec3 trt = albedo * albedo * fiber_gauss(theta_h - 0.135, 2.0 * BETA_R) * 0.25 * cos_half;
-    return (vec3(r) + tt + trt) * inv_cd2 * max(cos(theta_i), 0.0);
+    float vlen = length(vp);
+    if (vlen < 1e-5) return vec3(0.0);
+    vec3 Z = vp / vlen;            // toward the camera in the cross-section
+    vec3 Y = cross(T, Z);          // across the fiber
+    vec3 n = N - dot(N, T) * T;
+    // h = sin γ_o, γ_o the camera's azimuth less the normal's (Mitsuba's `gamma`).
+    float h = clamp(-dot(n, Y) / max(length(n), 1e-6), -0.999, 0.999);
+    float sin_o = clamp(dot(V, T), -1.0, 1.0);
+    float cos_o = sqrt(max(1.0 - sin_o * sin_o, 0.0));
+    float sin_i = clamp(dot(L, T), -1.0, 1.0);
+    float cos_i = sqrt(max(1.0 - sin_i * sin_i, 0.0));
+    // Azimuths in the (Z, Y) plane: the camera at 0.
+    float phi_i = atan(dot(L, Y), dot(L, Z));
+    float dphi = phi_i;
+    float gamma_o = asin(h);
+    float eta = fiber_eta;
+    float sin_t = sin_o / eta;
+    float cos_t = sqrt(max(1.0 - sin_t * sin_t, 0.0));
+    float eta_p = sqrt(max(eta * eta - sin_o * sin_o, 0.0)) / max(cos_o, 1e-4);
+    float sin_gt = h / eta_p;
+    float cos_gt = sqrt(max(1.0 - sin_gt * sin_gt, 0.0));
+    float gamma_t = asin(clamp(sin_gt, -1.0, 1.0));
+    vec3 tr = exp(-sigma_a * (2.0 * cos_gt / max(cos_t, 1e-4)));
+    float f = fiber_fresnel(cos_o * sqrt(max(1.0 - h * h, 0.0)), eta);
+    vec3 a0 = vec3(f);
+    vec3 a1 = (1.0 - f) * (1.0 - f) * tr;
+    vec3 a2 = a1 * tr * f;
+    vec3 a3 = a2 * f * tr / max(vec3(1.0) - tr * f, vec3(1e-4));
+    float s2a = sin(fiber_tilt), c2a = cos(fiber_tilt);
+    float s2a1 = 2.0 * c2a * s2a, c2a1 = c2a * c2a - s2a * s2a;
+    float s2a2 = 2.0 * c2a1 * s2a1, c2a2 = c2a1 * c2a1 - s2a1 * s2a1;
+    // The camera direction rotated by the scales, per lobe (Mitsuba's reframe_with_scales).
+    float so0 = sin_o * c2a1 - cos_o * s2a1, co0 = abs(cos_o * c2a1 + sin_o * s2a1);
+    float so1 = sin_o * c2a + cos_o * s2a, co1 = abs(cos_o * c2a - sin_o * s2a);
+    float so2 = sin_o * c2a2 + cos_o * s2a2, co2 = abs(cos_o * c2a2 - sin_o * s2a2);
+    float v = fiber_v;
+    float s = fiber_s;
+    vec3 value = fiber_mp(cos_i, co0, sin_i, so0, v) * a0 * fiber_np(dphi, 0.0, s, gamma_o, gamma_t);
+    value += fiber_mp(cos_i, co1, sin_i, so1, 0.25 * v) * a1 * fiber_np(dphi, 1.0, s, gamma_o, gamma_t);
+    value += fiber_mp(cos_i, co2, sin_i, so2, 4.0 * v) * a2 * fiber_np(dphi, 2.0, s, gamma_o, gamma_t);
+    value += fiber_mp(cos_i, cos_o, sin_i, sin_o, 4.0 * v) * a3 / FIBRA_TAU;
+    return max(value, vec3(0.0));
 }

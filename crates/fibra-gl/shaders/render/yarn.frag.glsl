@@ -25,6 +25,7 @@ uniform float specular_beta;
 uniform bool self_shadows_enabled;
 uniform float self_shadow_density; // σ per ply radius
 uniform bool use_pbr;
+uniform float pbr_multiple;           // albedo scale of the between-fiber scattering term
 uniform bool depth_only;             // the shadow-map pass: coverage only
 uniform int color_mode;                // 0 yarn colour, 1 by fiber type, 2 by ply, 3 by LOD
 
@@ -104,9 +105,11 @@ void main() {
     }
     vec3 direct;
     if (use_pbr) {
-        // Multiple scattering inside the yarn as a diffuse term, single scattering per fiber.
-        vec3 single = marschner_fiber(T_shade, L, V, base);
-        direct = light_color * (single + base * 0.35 * max(dot(N, L), 0.0));
+        // One fiber's scattering as the path tracer's hair BSDF (Chiang et al. 2016, the same
+        // FiberMaterial) under the light's irradiance π·light_color (`fibra reference`'s
+        // directional light), plus light scattered between fibers as a diffuse term.
+        vec3 single = chiang_fiber(T_shade, N, L, V, fiber_sigma_a_of(base));
+        direct = light_color * (FIBRA_PI * single + base * pbr_multiple * max(dot(N, L), 0.0));
     } else if (use_kajiya_kay) {
         vec2 kk = kajiya_kay(T_shade, L, V, 38.0);
         direct = light_color * (base * kk.x * mix(1.0, ao, 0.5) + vec3(0.6 * kk.y * specular_k / 0.2));

@@ -19,8 +19,10 @@
 //!                                     sampler independent(sample_count), hdrfilm(width, height)
 //!   <emitter type="directional">      direction (the way light travels), irradiance (RGB)
 //!   <emitter type="constant">         radiance (RGB)
+//!   | <emitter type="envmap">         filename (linear EXR beside the scene), to_world matrix
 //!   <shape type="linearcurve">        filename = the curve file, plus the BSDF:
-//!     <bsdf type="hair">              sigma_a (RGB, max component 1) × scale, roughnesses
+//!     <bsdf type="hair">              sigma_a (RGB, max component 1) × scale, roughnesses,
+//!                                     int_ior (η; ext_ior 1), scale_tilt (degrees)
 //!     | <bsdf type="diffuse">         reflectance (RGB)
 //! ```
 
@@ -44,20 +46,34 @@ pub struct MitsubaCamera {
 /// The material given to every fiber.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FiberBsdf {
-    /// Mitsuba's `hair` BSDF, its absorption chosen so that a fiber mass looks `color`.
+    /// Mitsuba's `hair` BSDF (Chiang et al. 2016) with the parameters of a
+    /// [`fibra_model::material::FiberMaterial`].
     Hair {
-        /// Linear RGB colour of the fiber mass, each channel in (0, 1].
-        color: [f32; 3],
+        /// Absorption σ_a per unit fiber radius, linear RGB, each channel ≥ 0.
+        sigma_a: [f32; 3],
         /// β_m, in [0, 1].
         longitudinal_roughness: f32,
         /// β_n, in [0, 1].
         azimuthal_roughness: f32,
+        /// Index of refraction (fiber over air), > 1.
+        eta: f32,
+        /// Cuticle scale tilt, degrees.
+        scale_tilt_deg: f32,
     },
     /// A Lambertian `diffuse` BSDF with this linear RGB reflectance, each channel in [0, 1].
     Diffuse {
         /// Reflectance.
         color: [f32; 3],
     },
+}
+
+/// An environment map light (Mitsuba's `envmap`): an equirectangular image beside the scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MitsubaEnvironment {
+    /// The image's file name (OpenEXR, linear), resolved against the scene's folder.
+    pub filename: String,
+    /// The world-from-environment rotation, rows (identity for a Y-up world).
+    pub to_world: [[f32; 3]; 3],
 }
 
 /// How the Mitsuba 3 scene is set up.
@@ -81,8 +97,23 @@ pub struct MitsubaOptions {
     pub light_irradiance: [f32; 3],
     /// The constant environment's radiance, linear RGB.
     pub ambient_radiance: [f32; 3],
+    /// An environment map: when given it is the only light (no sun, no constant ambient).
+    pub environment: Option<MitsubaEnvironment>,
     /// The fibers' material.
     pub bsdf: FiberBsdf,
+}
+
+impl FiberBsdf {
+    /// The `hair` BSDF of `material` for yarns of linear colour `color`.
+    pub fn hair(material: &fibra_model::material::FiberMaterial, color: [f32; 3]) -> FiberBsdf {
+        FiberBsdf::Hair {
+            sigma_a: material.sigma_a_for(color),
+            longitudinal_roughness: material.beta_m,
+            azimuthal_roughness: material.beta_n,
+            eta: material.eta,
+            scale_tilt_deg: material.tilt_deg,
+        }
+    }
 }
 
 impl Default for MitsubaOptions {
@@ -97,11 +128,11 @@ impl Default for MitsubaOptions {
             light_direction: [-0.4, -1.0, -0.6],
             light_irradiance: [3.0; 3],
             ambient_radiance: [0.3; 3],
-            bsdf: FiberBsdf::Hair {
-                color: [0.75, 0.6, 0.45],
-                longitudinal_roughness: 0.3,
-                azimuthal_roughness: 0.5,
-            },
+            environment: None,
+            bsdf: FiberBsdf::hair(
+                &fibra_model::material::FiberMaterial::default(),
+                [0.75, 0.6, 0.45],
+            ),
         }
     }
 }
@@ -149,10 +180,19 @@ impl MitsubaOptions {
         }
         let ok = match self.bsdf {
             FiberBsdf::Hair {
-                color,
+                sigma_a,
                 longitudinal_roughness: m,
                 azimuthal_roughness: n,
-            } => in_range(&color, 0.0, 1.0, true) && in_range(&[m, n], 0.0, 1.0, false),
+                eta,
+                scale_tilt_deg: tilt,
+            } => {
+                in_range(&sigma_a, 0.0, f32::MAX, false)
+                    && in_range(&[m, n], 0.0, 1.0, false)
+                    && eta.is_finite()
+                    && eta > 1.0
+                    && tilt.is_finite()
+                    && tilt.abs() < 90.0
+            }
             FiberBsdf::Diffuse { color } => in_range(&color, 0.0, 1.0, false),
         };
         if !ok {
@@ -165,17 +205,7 @@ impl MitsubaOptions {
     }
 }
 
-/// The hair absorption σ_a (per unit fiber radius) that makes a fiber mass look `color`:
-/// σ_a = (ln C / (5.969 − 0.215 β_n + 2.532 β_n² − 10.73 β_n³ + 5.574 β_n⁴ + 0.245 β_n⁵))²,
-/// the fit of Chiang, Bitterli, Tappan, Burley 2016, "A Practical and Controllable Hair and
-/// Fur Model for Production Path Tracing" (also pbrt-v3's `SigmaAFromReflectance`).
-pub fn hair_sigma_a(color: [f32; 3], beta_n: f32) -> [f32; 3] {
-    let b = beta_n;
-    let denom = 5.969 - 0.215 * b + 2.532 * b.powi(2) - 10.73 * b.powi(3)
-        + 5.574 * b.powi(4)
-        + 0.245 * b.powi(5);
-    color.map(|c| (c.max(1e-6).ln() / denom).powi(2))
-}
+pub use fibra_model::material::hair_sigma_a;
 
 fn vec3(v: [f32; 3]) -> String {
     format!("{}, {}, {}", v[0], v[1], v[2])
@@ -263,13 +293,32 @@ pub fn scene_xml(
     x.prop("integer", "max_depth", opts.max_depth);
     x.close("</integrator>");
     sensor(&mut x, opts, up_dimension, bounds);
-    x.open("<emitter type=\"directional\">");
-    x.prop("vector", "direction", vec3(opts.light_direction));
-    x.prop("rgb", "irradiance", vec3(opts.light_irradiance));
-    x.close("</emitter>");
-    x.open("<emitter type=\"constant\">");
-    x.prop("rgb", "radiance", vec3(opts.ambient_radiance));
-    x.close("</emitter>");
+    match &opts.environment {
+        Some(env) => {
+            x.open("<emitter type=\"envmap\">");
+            x.prop("string", "filename", xml_escape(&env.filename));
+            x.open("<transform name=\"to_world\">");
+            let m = env.to_world;
+            let rows: Vec<String> = (0..4)
+                .map(|r| match r {
+                    3 => "0 0 0 1".to_string(),
+                    _ => format!("{} {} {} 0", m[r][0], m[r][1], m[r][2]),
+                })
+                .collect();
+            x.line(&format!("<matrix value=\"{}\"/>", rows.join(" ")));
+            x.close("</transform>");
+            x.close("</emitter>");
+        }
+        None => {
+            x.open("<emitter type=\"directional\">");
+            x.prop("vector", "direction", vec3(opts.light_direction));
+            x.prop("rgb", "irradiance", vec3(opts.light_irradiance));
+            x.close("</emitter>");
+            x.open("<emitter type=\"constant\">");
+            x.prop("rgb", "radiance", vec3(opts.ambient_radiance));
+            x.close("</emitter>");
+        }
+    }
     x.open("<shape type=\"linearcurve\">");
     x.prop("string", "filename", xml_escape(curve_file));
     bsdf(&mut x, &opts.bsdf);
@@ -318,13 +367,14 @@ fn sensor(x: &mut Xml, opts: &MitsubaOptions, up_dimension: u8, bounds: &Bounds)
 fn bsdf(x: &mut Xml, bsdf: &FiberBsdf) {
     match *bsdf {
         FiberBsdf::Hair {
-            color,
+            sigma_a: sigma,
             longitudinal_roughness,
             azimuthal_roughness,
+            eta,
+            scale_tilt_deg,
         } => {
             // Written as a colour of max component 1 times `scale`, so that spectral variants,
             // which reject RGB reflectances above 1, accept it too.
-            let sigma = hair_sigma_a(color, azimuthal_roughness);
             let scale = sigma.iter().fold(0.0f32, |a, &b| a.max(b));
             let (unit, scale) = match scale > 0.0 {
                 true => (sigma.map(|s| s / scale), scale),
@@ -335,6 +385,10 @@ fn bsdf(x: &mut Xml, bsdf: &FiberBsdf) {
             x.prop("float", "scale", scale);
             x.prop("float", "longitudinal_roughness", longitudinal_roughness);
             x.prop("float", "azimuthal_roughness", azimuthal_roughness);
+            // Mitsuba's η is int_ior / ext_ior (ext_ior defaults to air's 1.000277).
+            x.prop("float", "int_ior", eta);
+            x.prop("float", "ext_ior", 1.0);
+            x.prop("float", "scale_tilt", scale_tilt_deg);
             x.close("</bsdf>");
         }
         FiberBsdf::Diffuse { color } => {
@@ -348,13 +402,6 @@ fn bsdf(x: &mut Xml, bsdf: &FiberBsdf) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn darker_colours_absorb_more() {
-        let s = hair_sigma_a([0.9, 0.5, 0.1], 0.3);
-        assert!(s[0] < s[1] && s[1] < s[2]);
-        assert_eq!(hair_sigma_a([1.0; 3], 0.3), [0.0; 3]);
-    }
 
     #[test]
     fn auto_camera_sees_the_whole_box() {
@@ -387,9 +434,11 @@ mod tests {
         };
         assert!(o.validate(p).is_err());
         let bsdf = FiberBsdf::Hair {
-            color: [0.0, 0.5, 0.5],
+            sigma_a: [0.1, 0.5, 0.5],
             longitudinal_roughness: 0.3,
             azimuthal_roughness: 0.3,
+            eta: 1.0,
+            scale_tilt_deg: 0.0,
         };
         assert!(MitsubaOptions {
             bsdf,
@@ -418,5 +467,18 @@ mod tests {
         assert!(xml.contains("<integer name=\"sample_count\" value=\"4\"/>"));
         assert!(xml.contains("<bsdf type=\"hair\">"));
         assert!(xml.contains("<!-- fibra fibers: a&lt;b&gt; - - c -->"));
+        assert!(xml.contains("<emitter type=\"constant\">") && !xml.contains("envmap"));
+        let env = MitsubaOptions {
+            environment: Some(MitsubaEnvironment {
+                filename: "e&nv.exr".into(),
+                to_world: [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]],
+            }),
+            ..opts
+        };
+        let xml = scene_xml(&env, "", 1, "f.txt", &b);
+        assert!(xml.contains("<emitter type=\"envmap\">"));
+        assert!(xml.contains("<string name=\"filename\" value=\"e&amp;nv.exr\"/>"));
+        assert!(xml.contains("<matrix value=\"1 0 0 0 0 0 -1 0 0 1 0 0 0 0 0 1\"/>"));
+        assert!(!xml.contains("directional") && !xml.contains("constant"));
     }
 }

@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 
 use crate::IoError;
 
-pub use mitsuba_scene::{FiberBsdf, MitsubaCamera, MitsubaOptions};
+pub use mitsuba_scene::{FiberBsdf, MitsubaCamera, MitsubaEnvironment, MitsubaOptions};
 pub use simple::{CountingSink, MemorySink};
 
 /// Receives fibers one by one and writes them out.

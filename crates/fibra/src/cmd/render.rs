@@ -7,7 +7,7 @@ use crate::cmd::sample::sample_file;
 use crate::cmd::sequence::{self, parse_frame_range, StillCloth};
 use crate::hdr_out::{self, HdrArgs};
 use crate::load::{self, ClothArgs};
-use crate::video::OutputKind;
+use crate::video::{frame_pattern, OutputKind};
 use anyhow::{bail, Context, Result};
 use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
 use fibra_gl::frame::{bind_and_clear, new_target_as, FrameSize};
@@ -16,6 +16,7 @@ use fibra_gl::yarn_renderer::yarn_program;
 use fibra_gl::{Camera, ColorFormat, CoreImages, Framing, GlError, OffscreenTarget};
 use fibra_gl::{Queries, RenderSettings, YarnRenderer};
 use fibra_model::cloth::{Cloth, ClothOptions};
+use fibra_model::material::FiberMaterial;
 use fibra_model::samples::SampleKind;
 use glam::Vec3;
 use glow::HasContext;
@@ -131,6 +132,23 @@ pub struct ViewArgs {
     /// Target screen length of one fiber segment, pixels (the tessellation's segment count).
     #[arg(long, default_value_t = 3.0)]
     pub segment_px: f32,
+    /// Fiber material (`--pbr` and the path tracer): longitudinal roughness β_m in [0.01, 1]
+    /// (default: the yarn's measured value, fibra-model `material`).
+    #[arg(long, value_name = "BETA_M")]
+    pub fiber_roughness: Option<f32>,
+    /// Fiber material: azimuthal roughness β_n in [0.01, 1] (default: measured).
+    #[arg(long, value_name = "BETA_N")]
+    pub fiber_azimuthal_roughness: Option<f32>,
+    /// Fiber material: index of refraction in (1, 3] (default: the fiber's measured index).
+    #[arg(long, value_name = "ETA")]
+    pub fiber_ior: Option<f32>,
+    /// Fiber material: cuticle scale tilt, degrees within ±10 (default 0: textile fibers).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub fiber_tilt: Option<f32>,
+    /// Fiber material: absorption σ_a per fiber radius `r,g,b`, or `measured` (from the
+    /// measured transmission colour); default: fitted to each yarn's colour.
+    #[arg(long, value_name = "R,G,B|measured")]
+    pub fiber_sigma_a: Option<String>,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -218,7 +236,40 @@ impl ViewArgs {
         }
     }
 
-    pub fn settings(&self) -> RenderSettings {
+    /// The fiber material of `yarn` (a preset name) with the `--fiber-*` overrides.
+    pub fn fiber_material(&self, yarn: &str) -> Result<FiberMaterial> {
+        let mut m = FiberMaterial::for_yarn(yarn);
+        if let Some(b) = self.fiber_roughness {
+            m.beta_m = b;
+        }
+        if let Some(b) = self.fiber_azimuthal_roughness {
+            m.beta_n = b;
+        }
+        if let Some(e) = self.fiber_ior {
+            m.eta = e;
+        }
+        if let Some(t) = self.fiber_tilt {
+            m.tilt_deg = t;
+        }
+        match self.fiber_sigma_a.as_deref().map(str::trim) {
+            None => {}
+            Some("measured") => {
+                let row = fibra_model::material::measured_for(yarn);
+                m.sigma_a = Some(FiberMaterial::measured_sigma_a(row));
+            }
+            Some(t) => {
+                let v = parse_vec3(t)
+                    .map_err(|e| anyhow::anyhow!("--fiber-sigma-a takes r,g,b or measured: {e}"))?;
+                m.sigma_a = Some(v.to_array());
+            }
+        }
+        m.validate()
+            .map_err(|e| anyhow::anyhow!("--fiber-*: {e}"))?;
+        Ok(m)
+    }
+
+    /// The render settings for a cloth of yarn `yarn` (its fiber material's defaults).
+    pub fn settings(&self, yarn: &str) -> RenderSettings {
         let mut s = RenderSettings {
             show_core: !self.no_core,
             show_regular: !self.no_regular,
@@ -245,6 +296,11 @@ impl ViewArgs {
         if let Some(l) = self.light {
             s.light_direction = l.normalize_or_zero();
         }
+        // Checked by `validate`; a bad value there is refused before any render.
+        if let Ok(m) = self.fiber_material(yarn) {
+            s.fiber = m;
+        }
+
         s
     }
 
@@ -273,6 +329,7 @@ impl ViewArgs {
         if !(self.lod_px.is_finite() && self.lod_px > 0.0) {
             bail!("--lod-px must be a positive number, got {}", self.lod_px);
         }
+        self.fiber_material("cotton1")?;
         Ok(())
     }
 }
@@ -384,7 +441,7 @@ pub fn render_with<T>(
         },
         format,
     )?;
-    let settings = view.settings();
+    let settings = view.settings(&cloth.params.name);
     let mut queries = Queries::new(&gl)?;
     let mut last = None;
     let mut times = Vec::new();
@@ -429,13 +486,15 @@ pub fn render_with<T>(
 pub fn run(a: Args) -> Result<()> {
     a.view.validate()?;
     a.hdr.validate(&a.output)?;
-    let exr = hdr_out::is_exr(&a.output);
+    // `out/%04d.exr` is an EXR sequence (linear frames); any other `.exr` is a still.
+    let exr_sequence = hdr_out::is_exr(&a.output) && frame_pattern(&a.output).is_some();
+    let exr = hdr_out::is_exr(&a.output) && !exr_sequence;
     let kind = match exr {
         true => OutputKind::Png,
         false => OutputKind::of(&a.output)?,
     };
     let still_only = |what: &str| -> Result<()> {
-        if exr || !a.hdr.is_default() {
+        if !exr_sequence && (exr || !a.hdr.is_default()) {
             bail!("EXR output, --tonemap and --exposure are for a still image, not {what}");
         }
         Ok(())
@@ -460,6 +519,7 @@ pub fn run(a: Args) -> Result<()> {
             colors: &colors,
             fps: a.fps,
             range,
+            exposure_ev: a.hdr.exposure,
         };
         return sequence::render(seq, &a.output);
     }
@@ -477,6 +537,7 @@ pub fn run(a: Args) -> Result<()> {
             colors: &colors,
             fps: a.fps,
             range,
+            exposure_ev: a.hdr.exposure,
         };
         return sequence::render(seq, &a.output);
     }

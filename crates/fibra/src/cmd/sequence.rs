@@ -1,5 +1,6 @@
 //! `fibra render` of a sequence: a moving camera and/or an animated model, frame by frame, to a
-//! PNG sequence, a GIF or an MP4 (see `video`).
+//! PNG sequence, an EXR sequence (linear radiance from a float target), a GIF or an MP4 (see
+//! `video`).
 //!
 //! How it works: one headless GL context, one off-screen target and one core texture serve
 //! every frame (the yarn type and seed do not change over an animation). A frame whose cloth
@@ -15,10 +16,10 @@ use crate::progress;
 use crate::video::{FrameWriter, OutputKind};
 use anyhow::{bail, Context, Result};
 use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
-use fibra_gl::frame::{bind_and_clear, new_target, FrameSize};
+use fibra_gl::frame::{bind_and_clear, new_target, new_target_as, FrameSize};
 use fibra_gl::yarn_block::max_real_fibers_per_ply;
 use fibra_gl::yarn_renderer::yarn_program;
-use fibra_gl::{CoreImages, Framing, YarnRenderer};
+use fibra_gl::{ColorFormat, CoreImages, Framing, YarnRenderer};
 use fibra_model::cloth::Cloth;
 use glow::HasContext;
 use std::path::Path;
@@ -99,6 +100,8 @@ pub struct Sequence<'a> {
     pub colors: &'a [[f32; 3]],
     pub fps: f32,
     pub range: Option<FrameRange>,
+    /// Exposure of an EXR sequence's frames, stops (`hdr_out`; 0 for other outputs).
+    pub exposure_ev: f32,
 }
 
 /// The number of frames of a sequence: the camera's and the animation's must agree.
@@ -175,15 +178,17 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
         normal_depth_coverage: &core.normal_depth_coverage,
         direction_radial: &core.direction_radial,
     };
-    let target = new_target(
-        &gl,
-        FrameSize {
-            width: view.width,
-            height: view.height,
-            msaa: view.msaa,
-        },
-    )?;
-    let settings = view.settings();
+    let size = FrameSize {
+        width: view.width,
+        height: view.height,
+        msaa: view.msaa,
+    };
+    let target = match kind == OutputKind::ExrSequence {
+        true => new_target_as(&gl, size, ColorFormat::Rgba32F)?,
+        false => new_target(&gl, size)?,
+    };
+    let scale = crate::tonemap::exposure_scale(seq.exposure_ev);
+    let settings = view.settings(&seq.first.params.name);
     let mut writer = FrameWriter::create(out, view.width, view.height, seq.fps)?;
     let bar = progress::bar(count, "frames");
     let start = Instant::now();
@@ -221,10 +226,19 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
         // SAFETY: waits for the frame on the current context.
         unsafe { gl.finish() };
         target.resolve();
-        let rgba = target.read_rgba8()?;
-        render_s += t1.elapsed().as_secs_f64();
-        let t2 = Instant::now();
-        writer.frame(i, &rgba)?;
+        let t2 = if writer.wants_linear() {
+            let linear = target.read_rgba32f()?;
+            render_s += t1.elapsed().as_secs_f64();
+            let t2 = Instant::now();
+            writer.frame_linear(i, &linear, scale)?;
+            t2
+        } else {
+            let rgba = target.read_rgba8()?;
+            render_s += t1.elapsed().as_secs_f64();
+            let t2 = Instant::now();
+            writer.frame(i, &rgba)?;
+            t2
+        };
         encode_s += t2.elapsed().as_secs_f64();
         done += 1;
         bar.inc(1);
@@ -238,7 +252,7 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
     encode_s += t2.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
-    let size = if kind == OutputKind::PngSequence {
+    let size = if matches!(kind, OutputKind::PngSequence | OutputKind::ExrSequence) {
         String::new()
     } else {
         format!(
@@ -269,7 +283,7 @@ fn interrupted(
     writer: FrameWriter,
 ) -> anyhow::Error {
     drop(writer);
-    if *kind == OutputKind::PngSequence {
+    if matches!(kind, OutputKind::PngSequence | OutputKind::ExrSequence) {
         anyhow::anyhow!(
             "interrupted: kept the {done} finished frames {first}..{} of {}",
             first + done,

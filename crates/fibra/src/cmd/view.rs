@@ -100,10 +100,12 @@ pub fn run(a: Args) -> Result<()> {
         .map(|s| fibra_viewer::params::split_assignment(s).map(|(k, v)| (k.into(), v.into())))
         .collect::<Result<Vec<_>, _>>()?;
     let v = &a.view;
+    let params = load::yarn(&a.cloth.yarn)?;
+    let settings = v.settings(&params.name);
     let options = ViewerOptions {
         model,
         setup: YarnSetup {
-            params: load::yarn(&a.cloth.yarn)?,
+            params,
             seed: a.cloth.yarn.seed,
             yarn_radius: a.cloth.yarn_radius.or(knit_radius),
             radius_scale: 1.0,
@@ -120,7 +122,7 @@ pub fn run(a: Args) -> Result<()> {
             zoom: v.zoom,
             aspect: v.width as f32 / v.height as f32,
         },
-        settings: v.settings(),
+        settings,
         colors,
         width: v.width,
         height: v.height,

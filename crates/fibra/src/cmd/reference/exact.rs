@@ -44,7 +44,7 @@ pub fn render_exact_as<T>(
     };
     let target = new_target_as(&gl, size, format)?;
     bind_and_clear(&target);
-    let settings = view.settings();
+    let settings = view.settings(&cloth.params.name);
     // Shadows: every fiber into the light's map first, then the frame (two sweeps).
     let shadow = match settings.shadows {
         true => {

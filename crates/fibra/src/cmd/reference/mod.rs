@@ -128,7 +128,7 @@ fn path_traced(
             "warning: the path-traced reference gives every yarn the first colour (one material); pass --colors with one colour to compare like with like"
         );
     }
-    let settings = a.view.settings();
+    let settings = a.view.settings(&cloth.params.name);
     let opts = path::mitsuba_options(
         camera,
         &a.view,

@@ -7,8 +7,10 @@
 //!   albedo ρ reflects ρ·light_color·cos θ, the real-time pass's diffuse term;
 //! - the constant environment has radiance ambient_color, so an unoccluded Lambertian fiber
 //!   reflects ρ·ambient_color, the real-time pass's ambient term before AO;
-//! - the material is Mitsuba's `hair` BSDF (Chiang et al. 2016) of the yarn colour, or a
-//!   `diffuse` BSDF of the yarn colour (`--bsdf diffuse`, the real-time pass's Lambert term).
+//! - the material is Mitsuba's `hair` BSDF (Chiang et al. 2016) with the fiber material the
+//!   real-time `--pbr` model reads (`RenderSettings::fiber`, fibra-model `material`: measured
+//!   roughnesses and index per yarn, σ_a fitted to the yarn colour), or a `diffuse` BSDF of
+//!   the yarn colour (`--bsdf diffuse`, the real-time pass's Lambert term).
 //!
 //! `python/fibra_reference.py` (embedded here, run with `python3 -c`) renders it with
 //! `llvm_ad_rgb` when that variant works (it needs Debian's libllvm19) and `scalar_rgb`
@@ -34,7 +36,7 @@ const SCRIPT: &str = include_str!("../../../../../python/fibra_reference.py");
 /// The fiber material of the path-traced reference.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Bsdf {
-    /// Mitsuba's hair BSDF (Chiang et al. 2016), absorption fitted to the yarn colour.
+    /// Mitsuba's hair BSDF (Chiang et al. 2016) of the fiber material (`--fiber-*`).
     Hair,
     /// Lambertian, albedo = the yarn colour (the real-time pass's diffuse term).
     Diffuse,
@@ -104,12 +106,10 @@ pub fn mitsuba_options(
         light_direction: (-settings.light_direction.normalize_or_zero()).to_array(),
         light_irradiance: (settings.light_color * pi).to_array(),
         ambient_radiance: settings.ambient_color.to_array(),
+        environment: None,
         bsdf: match bsdf {
-            Bsdf::Hair => FiberBsdf::Hair {
-                color: color.map(|c| c.clamp(1e-3, 1.0)),
-                longitudinal_roughness: 0.3,
-                azimuthal_roughness: 0.5,
-            },
+            // The real-time `--pbr` model reads the same material (RenderSettings::fiber).
+            Bsdf::Hair => FiberBsdf::hair(&settings.fiber, color.map(|c| c.clamp(1e-3, 1.0))),
             Bsdf::Diffuse => FiberBsdf::Diffuse { color },
         },
     }
@@ -237,5 +237,118 @@ mod tests {
             }
         );
         assert_eq!((o.width, o.height, o.fov_deg), (64, 32, 30.0));
+    }
+
+    /// The `hair` element's value of property `name` in a scene.
+    fn xml_value(xml: &str, name: &str) -> String {
+        let key = format!("name=\"{name}\" value=\"");
+        let at = xml
+            .find(&key)
+            .unwrap_or_else(|| panic!("no {name} in {xml}"))
+            + key.len();
+        xml[at..].split('"').next().unwrap().to_string()
+    }
+
+    /// A uniform's float values as the linked yarn program holds them.
+    fn uniform(program: &fibra_gl::Program, name: &str, n: usize) -> Vec<f32> {
+        use glow::HasContext;
+        assert!(program.has_uniform(name), "the shader does not read {name}");
+        let gl = program.gl();
+        let mut v = vec![0.0; n];
+        // SAFETY: reads a uniform of a linked program on the current context.
+        unsafe {
+            let loc = gl.get_uniform_location(program.raw(), name).unwrap();
+            gl.get_uniform_f32(program.raw(), &loc, &mut v);
+        }
+        v
+    }
+
+    #[test]
+    fn path_tracer_and_real_time_read_one_fiber_material() {
+        let cam = Camera {
+            eye: glam::Vec3::Z,
+            target: glam::Vec3::ZERO,
+            up: glam::Vec3::Y,
+            fov_y_deg: 30.0,
+            near: 0.1,
+            far: 10.0,
+        };
+        let ctx = fibra_headless::HeadlessContext::new().expect("EGL (Mesa llvmpipe)");
+        let gl = ctx.gl_arc();
+        let program = fibra_gl::yarn_renderer::yarn_program(&gl, None).unwrap();
+        let overrides = [
+            "--fiber-roughness",
+            "0.37",
+            "--fiber-azimuthal-roughness",
+            "0.21",
+            "--fiber-ior",
+            "1.83",
+            "--fiber-tilt",
+            "3.5",
+            "--fiber-sigma-a",
+            "0.4,0.9,1.7",
+        ];
+        let cases: [(&str, &[&str]); 3] =
+            [("cotton1", &[]), ("polyester1", &[]), ("silk1", &overrides)];
+        let mut etas = Vec::new();
+        for (yarn, args) in cases {
+            let view = crate::cmd::reference::tests::view_args(args);
+            let settings = view.settings(yarn);
+            let m = settings.fiber;
+            if args.is_empty() {
+                assert_eq!(m, fibra_model::material::FiberMaterial::for_yarn(yarn));
+            } else {
+                assert_eq!(
+                    (m.beta_m, m.beta_n, m.eta, m.tilt_deg),
+                    (0.37, 0.21, 1.83, 3.5)
+                );
+                assert_eq!(m.sigma_a, Some([0.4, 0.9, 1.7]));
+            }
+            etas.push(m.eta);
+            // The path tracer's scene.
+            let color = [0.6, 0.3, 0.2];
+            let o = mitsuba_options(&cam, &view, &settings, color, Bsdf::Hair, 4, 2);
+            let b = fibra_io::export::Bounds {
+                min: [0.0; 3],
+                max: [1.0; 3],
+            };
+            let xml = fibra_io::export::mitsuba_scene::scene_xml(&o, "t", 1, "f.txt", &b);
+            let num = |name: &str| xml_value(&xml, name).parse::<f32>().unwrap();
+            assert_eq!(num("longitudinal_roughness"), m.beta_m, "{yarn}");
+            assert_eq!(num("azimuthal_roughness"), m.beta_n, "{yarn}");
+            assert_eq!(num("int_ior"), m.eta, "{yarn}");
+            assert_eq!(num("ext_ior"), 1.0);
+            assert_eq!(num("scale_tilt"), m.tilt_deg, "{yarn}");
+            let unit: Vec<f32> = xml_value(&xml, "sigma_a")
+                .split(',')
+                .map(|t| t.trim().parse().unwrap())
+                .collect();
+            let want = m.sigma_a_for(color.map(linear_from_srgb));
+            for k in 0..3 {
+                let got = unit[k] * num("scale");
+                assert!(
+                    (got - want[k]).abs() <= 1e-5 * want[k].max(1.0),
+                    "{yarn} σ_a {got} vs {want:?}"
+                );
+            }
+            // The real-time pass's uniforms, from the same settings.
+            program.bind();
+            fibra_gl::yarn_renderer::set_shading_uniforms(&program, &settings).unwrap();
+            let sh = m.shading();
+            assert_eq!(uniform(&program, "fiber_v", 1), [sh.v], "{yarn}");
+            assert_eq!(uniform(&program, "fiber_s", 1), [sh.s], "{yarn}");
+            assert_eq!(uniform(&program, "fiber_eta", 1), [m.eta], "{yarn}");
+            assert_eq!(
+                uniform(&program, "fiber_tilt", 1),
+                [m.tilt_deg.to_radians()]
+            );
+            assert_eq!(uniform(&program, "fiber_sigma_a", 3), sh.sigma_a.to_vec());
+            assert_eq!(
+                uniform(&program, "fiber_color_denominator", 1),
+                [fibra_model::material::color_fit_denominator(m.beta_n)]
+            );
+        }
+        // Measured defaults differ per yarn (the index of refraction at least).
+        assert!(etas[0] != etas[1] && etas[1] != etas[2], "{etas:?}");
     }
 }
