@@ -266,3 +266,113 @@ fn scene_only_needs_no_mitsuba_and_a_missing_mitsuba_says_how_to_install_it() {
     );
     assert!(std::fs::metadata(d.join("scene.txt")).unwrap().len() > 1000);
 }
+
+/// How far right of the silhouette's centre the brightness lies, pixels: the luminance-weighted
+/// mean x of the foreground less its plain mean x.
+fn lit_side_shift(path: &Path) -> f64 {
+    let (w, _, rgba) = fibra_gl::read_png(path).unwrap();
+    let bg = fibra_gl::frame::background_rgba8();
+    let (mut n, mut sx, mut sl, mut slx) = (0.0, 0.0, 0.0, 0.0);
+    for (i, p) in rgba.chunks_exact(4).enumerate() {
+        if (0..3).any(|k| p[k].abs_diff(bg[k]) > 8) {
+            let x = (i % w as usize) as f64;
+            let l = 0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2]);
+            n += 1.0;
+            sx += x;
+            sl += l;
+            slx += l * x;
+        }
+    }
+    assert!(n > 200.0, "{}: the coil is drawn", path.display());
+    slx / sl - sx / n
+}
+
+#[test]
+fn the_path_tracer_is_lit_by_the_same_turned_environment() {
+    if !has_mitsuba() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // A coil of yarn about +Y: its right half faces +X, its left half −X.
+    let mut coil = String::from("type catmull-rom\nup y\n");
+    for i in 0..=80 {
+        let t = std::f64::consts::TAU * f64::from(i) / 16.0;
+        let (x, y, z) = (
+            0.5 * t.cos(),
+            -0.6 + 1.2 * f64::from(i) / 80.0,
+            0.5 * t.sin(),
+        );
+        coil.push_str(&format!("{x:.4} {y:.4} {z:.4}\n"));
+    }
+    std::fs::write(d.join("coil.txt"), coil).unwrap();
+    std::fs::write(d.join("one.txt"), "0.78 0.33 0.18\n").unwrap();
+    let view = [
+        "coil.txt",
+        "--width",
+        "96",
+        "--height",
+        "72",
+        "--msaa",
+        "4",
+        "--colors",
+        "one.txt",
+        "--yarn-radius",
+        "0.06",
+        "--env",
+        "builtin:studio",
+        "--env-rotate",
+    ];
+    let mut shift = std::collections::HashMap::new();
+    // The studio's key light from the right front (0°), then the left front (270°).
+    for rot in ["0", "270"] {
+        let (pt, rt) = (format!("pt_{rot}.png"), format!("rt_{rot}.png"));
+        let mut a = vec!["reference"];
+        a.extend(view);
+        a.extend([rot, "--spp", "8", "-o", &pt]);
+        let out = common::fibra()
+            .current_dir(d)
+            .env("FIBRA_PYTHON", python())
+            .args(&a)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", texts(&out).1);
+        let mut b = vec!["render"];
+        b.extend(view);
+        b.extend([rot, "--pbr", "--shadows", "--self-shadows", "-o", &rt]);
+        ok_in(d, &b);
+        let s = (lit_side_shift(&d.join(&pt)), lit_side_shift(&d.join(&rt)));
+        println!(
+            "--env-rotate {rot}: lit side, path-traced {:+.2} px, real-time {:+.2} px",
+            s.0, s.1
+        );
+        shift.insert(rot, s);
+    }
+    let (pt0, rt0) = shift["0"];
+    let (pt270, rt270) = shift["270"];
+    assert!(
+        pt270 < pt0 - 1.0,
+        "path-traced: the key turned left moves the light left: {pt0} → {pt270}"
+    );
+    assert!(
+        rt270 < rt0 - 1.0,
+        "real-time: the key turned left moves the light left: {rt0} → {rt270}"
+    );
+    // The environment image and the scene are temporary files, gone after the render.
+    let left: Vec<String> = common::entries(d)
+        .into_iter()
+        .filter(|n| n.ends_with(".exr") || n.ends_with(".xml"))
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+    // With --scene-only the scene names the envmap and its EXR is beside it.
+    let mut a = vec!["reference"];
+    a.extend(view);
+    a.extend(["0", "--scene-only", "-o", "s.png"]);
+    ok_in(d, &a);
+    let xml = std::fs::read_to_string(d.join("s.xml")).unwrap();
+    assert!(
+        xml.contains("<emitter type=\"envmap\">") && xml.contains("s.env.exr"),
+        "{xml}"
+    );
+    assert!(!xml.contains("directional") && d.join("s.env.exr").is_file());
+}

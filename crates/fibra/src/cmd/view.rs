@@ -102,6 +102,7 @@ pub fn run(a: Args) -> Result<()> {
     let v = &a.view;
     let params = load::yarn(&a.cloth.yarn)?;
     let settings = v.settings(&params.name);
+    let options_up = model.up_dimension;
     let options = ViewerOptions {
         model,
         setup: YarnSetup {
@@ -122,7 +123,10 @@ pub fn run(a: Args) -> Result<()> {
             zoom: v.zoom,
             aspect: v.width as f32 / v.height as f32,
         },
-        settings,
+        settings: fibra_gl::RenderSettings {
+            environment: v.light_env.split(options_up)?,
+            ..settings
+        },
         colors,
         width: v.width,
         height: v.height,

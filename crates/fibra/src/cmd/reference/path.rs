@@ -7,6 +7,9 @@
 //!   albedo ρ reflects ρ·light_color·cos θ, the real-time pass's diffuse term;
 //! - the constant environment has radiance ambient_color, so an unoccluded Lambertian fiber
 //!   reflects ρ·ambient_color, the real-time pass's ambient term before AO;
+//! - with `--env`, both are replaced by an `envmap` emitter of the same `Environment`
+//!   (fibra-light: rotated and scaled, written as a linear EXR beside the scene, turned by
+//!   `world_from_env` for Z-up models), which the real-time pass splits into its lights;
 //! - the material is Mitsuba's `hair` BSDF (Chiang et al. 2016) with the fiber material the
 //!   real-time `--pbr` model reads (`RenderSettings::fiber`, fibra-model `material`: measured
 //!   roughnesses and index per yarn, σ_a fitted to the yarn colour), or a `diffuse` BSDF of
@@ -25,7 +28,9 @@ use fibra_gen::GenOptions;
 use fibra_gl::frame::{srgb8_from_linear, BACKGROUND};
 use fibra_gl::{Camera, RenderSettings};
 use fibra_io::export::mitsuba::MitsubaSink;
-use fibra_io::export::{ExportOptions, FiberBsdf, MitsubaCamera, MitsubaOptions};
+use fibra_io::export::{
+    ExportOptions, FiberBsdf, MitsubaCamera, MitsubaEnvironment, MitsubaOptions,
+};
 use fibra_model::cloth::Cloth;
 use std::path::Path;
 use std::process::Command;
@@ -112,6 +117,18 @@ pub fn mitsuba_options(
             Bsdf::Hair => FiberBsdf::hair(&settings.fiber, color.map(|c| c.clamp(1e-3, 1.0))),
             Bsdf::Diffuse => FiberBsdf::Diffuse { color },
         },
+    }
+}
+
+/// The `envmap` of the environment image `file` (beside the scene) for a model whose up axis
+/// is `up`: the real-time pass's `world_from_env` rotation as Mitsuba's `to_world`.
+pub fn mitsuba_environment(file: &Path, up: u8) -> MitsubaEnvironment {
+    let m = fibra_light::world_from_env(u32::from(up));
+    MitsubaEnvironment {
+        filename: file
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        to_world: std::array::from_fn(|r| std::array::from_fn(|c| m.col(c)[r])),
     }
 }
 
