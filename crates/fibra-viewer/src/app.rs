@@ -115,6 +115,15 @@ impl App {
                 .map(|p| p.display().to_string())
                 .unwrap_or_default(),
             yarn_text: opts.setup.params.name.clone(),
+            env_spec: opts.env.as_ref().map_or_else(String::new, |e| e.0.clone()),
+            env_file: opts
+                .env
+                .as_ref()
+                .filter(|e| !e.0.starts_with("builtin:"))
+                .map_or_else(String::new, |e| e.0.clone()),
+            env_rotate: opts.env.as_ref().map_or(0.0, |e| e.1),
+            env_scale: opts.env.as_ref().map_or(1.0, |e| e.2),
+            env_lights: opts.env.as_ref().map_or(8, |e| e.3),
             vsync: opts.vsync,
             continuous: false,
             show_panel: opts.show_panel,
@@ -196,6 +205,7 @@ impl App {
                     self.message(format!("the driver refused the swap interval: {e}"), true);
                 }
             }
+            Action::Environment => self.apply_environment(),
         }
         self.redraw = true;
     }
@@ -318,6 +328,39 @@ impl App {
                 self.message(e.to_string(), true);
             }
             self.redraw = true;
+        }
+    }
+
+    /// The panel's environment as `fibra render --env` makes it: loaded, rotated, scaled and
+    /// split into lights in the model's world; the cloth is uploaded again when the ambient
+    /// table comes into use.
+    fn apply_environment(&mut self) {
+        let had = self.ui.settings.environment.is_some();
+        if self.ui.env_spec.is_empty() {
+            self.ui.settings.environment = None;
+        } else {
+            let made = fibra_light::Environment::from_spec(&self.ui.env_spec)
+                .and_then(|e| e.with_rotation(self.ui.env_rotate))
+                .and_then(|e| e.with_scale(self.ui.env_scale));
+            match made {
+                Ok(env) => {
+                    let lights = self.ui.env_lights.clamp(1, fibra_light::MAX_LIGHTS as u32);
+                    let up = u32::from(self.model.up_dimension);
+                    self.ui.settings.environment = Some(fibra_light::split(
+                        &env,
+                        lights as usize,
+                        fibra_light::world_from_env(up),
+                    ));
+                }
+                Err(e) => {
+                    self.ui.env_spec.clear();
+                    self.ui.settings.environment = None;
+                    self.message(e.to_string(), true);
+                }
+            }
+        }
+        if self.ui.settings.environment.is_some() != had {
+            self.recolor = Some(Instant::now());
         }
     }
 

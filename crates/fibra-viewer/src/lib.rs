@@ -57,6 +57,9 @@ pub struct ViewerOptions {
     pub screenshot_size: Option<(u32, u32)>,
     /// `KEY=VALUE` yarn changes a scripted run makes after its first frame, as the panel does.
     pub sets: Vec<(String, String)>,
+    /// The environment `settings.environment` was made from, for the panel's picker:
+    /// (`--env` spec, rotation in degrees, scale, light count); `None`: the classic light.
+    pub env: Option<(String, f32, f32, u32)>,
 }
 
 /// What a run measured.

@@ -32,6 +32,17 @@ pub struct UiState {
     pub shot_size: (u32, u32),
     /// The last message and whether it is an error.
     pub message: Option<(String, bool)>,
+    /// The environment: `builtin:studio`, `builtin:overcast`, a file path, or empty for the
+    /// classic light (what `--env` takes).
+    pub env_spec: String,
+    /// The file path typed for a file environment.
+    pub env_file: String,
+    /// `--env-rotate`, degrees.
+    pub env_rotate: f32,
+    /// `--env-scale`.
+    pub env_scale: f32,
+    /// `--env-lights`.
+    pub env_lights: u32,
 }
 
 /// What the overlay shows.
@@ -74,6 +85,8 @@ pub enum Action {
     Reset,
     /// Apply `UiState::vsync`.
     Vsync,
+    /// Apply the environment fields (`env_spec`, `env_rotate`, `env_scale`, `env_lights`).
+    Environment,
 }
 
 /// The side panel; returns what it asks the viewer to do.
@@ -200,6 +213,7 @@ fn render_section(ui: &mut egui::Ui, s: &mut UiState, out: &mut Vec<Action>) {
     ui.separator();
     ui.heading("Rendering");
     switches(ui, &mut s.settings);
+    light_section(ui, s, out);
     detail_and_light(ui, &mut s.settings);
     if colours(ui, s) {
         out.push(Action::Colors);
@@ -226,7 +240,51 @@ fn switches(ui: &mut egui::Ui, st: &mut RenderSettings) {
         ui.checkbox(&mut st.self_shadows, "self-shadows")
             .on_hover_text("Beer-Lambert attenuation inside each ply");
         ui.checkbox(&mut st.pbr, "PBR")
-            .on_hover_text("Marschner-style fiber lobes instead of the cylinder specular");
+            .on_hover_text("the path tracer's hair BSDF (Chiang et al. 2016) per fiber");
+    });
+}
+
+/// The environment picker (classic light, the built-ins or a file), its rotation, scale and
+/// light count, and a checkbox per light component.
+fn light_section(ui: &mut egui::Ui, s: &mut UiState, out: &mut Vec<Action>) {
+    ui.label("light");
+    let before = (s.env_spec.clone(), s.env_rotate, s.env_scale, s.env_lights);
+    ui.horizontal_wrapped(|ui| {
+        ui.radio_value(&mut s.env_spec, String::new(), "classic")
+            .on_hover_text("one directional light, constant ambient, distance AO");
+        ui.radio_value(&mut s.env_spec, "builtin:studio".to_string(), "studio");
+        ui.radio_value(&mut s.env_spec, "builtin:overcast".to_string(), "overcast");
+    });
+    ui.horizontal(|ui| {
+        let edit = ui.add(
+            egui::TextEdit::singleline(&mut s.env_file).hint_text("environment .hdr / .exr"),
+        );
+        let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+        if (ui.button("Load").clicked() || enter) && !s.env_file.trim().is_empty() {
+            s.env_spec = s.env_file.trim().to_string();
+        }
+    });
+    if !s.env_spec.is_empty() {
+        ui.add(egui::Slider::new(&mut s.env_rotate, -180.0..=180.0).text("rotation °"));
+        ui.add(
+            egui::Slider::new(&mut s.env_scale, 0.05..=20.0)
+                .logarithmic(true)
+                .text("scale"),
+        );
+        ui.add(egui::Slider::new(&mut s.env_lights, 1..=16).text("lights"));
+    }
+    if (s.env_spec.clone(), s.env_rotate, s.env_scale, s.env_lights) != before {
+        out.push(Action::Environment);
+    }
+    let st = &mut s.settings;
+    ui.horizontal_wrapped(|ui| {
+        ui.checkbox(&mut st.diffuse, "diffuse");
+        ui.checkbox(&mut st.specular, "specular");
+        ui.checkbox(&mut st.ambient, "ambient");
+        if st.environment.is_some() {
+            ui.checkbox(&mut st.ao, "ambient table")
+                .on_hover_text("the fiber-level ambient table (else unoccluded)");
+        }
     });
 }
 

@@ -137,6 +137,10 @@ pub fn run(a: Args) -> Result<()> {
         screenshot: a.screenshot.clone(),
         screenshot_size: a.screenshot_size,
         sets,
+        env: v.light_env.env.clone().map(|spec| {
+            let e = &v.light_env;
+            (spec, e.env_rotate, e.env_scale, e.env_lights)
+        }),
     };
     let r = fibra_viewer::run(options)?;
     if a.frames.is_some() {
