@@ -116,6 +116,8 @@ pub struct RenderSettings {
     pub fiber: fibra_model::material::FiberMaterial,
     /// Albedo scale of the physically based model's between-fiber (diffuse) term.
     pub pbr_multiple: f32,
+    /// The same under an environment, whose self-shadows come from the ambient table.
+    pub pbr_multiple_env: f32,
     /// Patches per draw at most (None: as many as the vertex bound allows).
     pub max_patches_per_draw: Option<u32>,
     /// Environment lighting: the lights (each with a shadow map when `shadows` is on) and the
@@ -159,6 +161,7 @@ impl Default for RenderSettings {
             pbr: false,
             fiber: fibra_model::material::FiberMaterial::default(),
             pbr_multiple: PBR_MULTIPLE,
+            pbr_multiple_env: PBR_MULTIPLE_ENV,
             max_patches_per_draw: None,
             environment: None,
             diffuse: true,
@@ -176,6 +179,13 @@ impl Default for RenderSettings {
 /// 1.6, 2.0 gave swatch FLIP 0.274, 0.266, 0.297): the closed-form self-shadow dims light that
 /// in the path tracer diffuses through the ply, and stands in for that.
 pub const PBR_MULTIPLE: f32 = 1.6;
+
+/// [`PBR_MULTIPLE`] under an environment, where the lights' self-shadows come from the ambient
+/// table (lighter than the closed-form chord): 1.3 (measured against the path tracer under
+/// `builtin:studio`, 64 spp, FIDELITY.md "One material": 1.0 left the swatch at FLIP 0.311
+/// against the simple model's 0.288, 1.6 the straight yarns above the simple model, 1.3 is
+/// below it on all ten scenes).
+pub const PBR_MULTIPLE_ENV: f32 = 1.3;
 
 /// The GLSL `#define`s the yarn shaders read, all from Rust constants.
 pub fn yarn_defines() -> ShaderDefines {
@@ -919,6 +929,7 @@ pub fn set_shading_uniforms(program: &Program, s: &RenderSettings) -> Result<(),
     set("ambient_table", (AMBIENT_TABLE_UNIT as i32).into())?;
     set("use_pbr", flag(s.pbr).into())?;
     set("pbr_multiple", s.pbr_multiple.into())?;
+    set("pbr_multiple_env", s.pbr_multiple_env.into())?;
     set_fiber_uniforms(program, &s.fiber.shading())
 }
 

@@ -256,9 +256,8 @@ fn light_section(ui: &mut egui::Ui, s: &mut UiState, out: &mut Vec<Action>) {
         ui.radio_value(&mut s.env_spec, "builtin:overcast".to_string(), "overcast");
     });
     ui.horizontal(|ui| {
-        let edit = ui.add(
-            egui::TextEdit::singleline(&mut s.env_file).hint_text("environment .hdr / .exr"),
-        );
+        let edit = ui
+            .add(egui::TextEdit::singleline(&mut s.env_file).hint_text("environment .hdr / .exr"));
         let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
         if (ui.button("Load").clicked() || enter) && !s.env_file.trim().is_empty() {
             s.env_spec = s.env_file.trim().to_string();

@@ -375,4 +375,15 @@ fn the_path_tracer_is_lit_by_the_same_turned_environment() {
         "{xml}"
     );
     assert!(!xml.contains("directional") && d.join("s.env.exr").is_file());
+    // The exact reference has no environment: asking for one is a one-line error.
+    let mut a = vec!["reference", "--exact"];
+    a.extend(view);
+    a.extend(["0", "-o", "x.png"]);
+    let out = run_in(d, &a);
+    let err = texts(&out).1;
+    assert!(
+        !out.status.success() && err.trim().lines().count() == 1 && err.contains("--env"),
+        "{err}"
+    );
+    assert!(!d.join("x.png").exists());
 }

@@ -28,6 +28,7 @@ uniform bool self_shadows_enabled;
 uniform float self_shadow_density; // σ per ply radius
 uniform bool use_pbr;
 uniform float pbr_multiple;           // albedo scale of the between-fiber scattering term
+uniform float pbr_multiple_env;       // the same under an environment (ambient-table self-shadows)
 uniform bool depth_only;             // the shadow-map pass: coverage only
 uniform int color_mode;                // 0 yarn colour, 1 by fiber type, 2 by ply, 3 by LOD
 uniform float diffuse_on;              // light components (1 on, 0 off)
@@ -43,13 +44,13 @@ vec3 kind_color(float kind) {
 
 // One light's reflected radiance per unit light colour: the shading model's diffuse and
 // specular terms, each scaled by its component switch.
-vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao) {
+vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao, float multiple) {
     if (use_pbr) {
         // One fiber's scattering as the path tracer's hair BSDF (Chiang et al. 2016, the same
         // FiberMaterial) under the light's irradiance π·light_color (`fibra reference`'s
         // directional light), plus light scattered between fibers as a diffuse term.
         vec3 single = chiang_fiber(T_shade, N, L, V, fiber_sigma_a_of(base));
-        return FIBRA_PI * single * specular_on + base * pbr_multiple * max(dot(N, L), 0.0) * diffuse_on;
+        return FIBRA_PI * single * specular_on + base * multiple * max(dot(N, L), 0.0) * diffuse_on;
     } else if (use_kajiya_kay) {
         vec2 kk = kajiya_kay(T_shade, L, V, 38.0);
         return base * kk.x * mix(1.0, ao, 0.5) * diffuse_on + vec3(0.6 * kk.y * specular_k / 0.2) * specular_on;
@@ -128,7 +129,7 @@ void main() {
         if (self_shadows_enabled) {
             visibility *= self_shadow(q, T, L, self_shadow_density);
         }
-        vec3 direct = light_color * light_response(L, N, T_shade, V, base, ao);
+        vec3 direct = light_color * light_response(L, N, T_shade, V, base, ao, pbr_multiple);
         color = base * ambient_color * ao * ambient_on + direct * visibility;
     } else {
         // Where the fragment is in its yarn's cross-section, in yarn radii (ambient table).
@@ -150,7 +151,7 @@ void main() {
             if (self_shadows_enabled) {
                 visibility *= ambient_table_enabled ? ambient_lookup(yarn_pos, Ty, L).r : self_shadow(q, T, L, self_shadow_density);
             }
-            color += env_light_color[i] * light_response(L, N, T_shade, V, base, 1.0) * visibility;
+            color += env_light_color[i] * light_response(L, N, T_shade, V, base, 1.0, pbr_multiple_env) * visibility;
         }
     }
     frag_color = vec4(color, depth_only ? 1.0 : alpha);

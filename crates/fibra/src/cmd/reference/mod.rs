@@ -67,6 +67,9 @@ pub fn camera_of(up: u8, cloth: &Cloth, view: &ViewArgs) -> Camera {
 fn check_output(a: &Args) -> Result<()> {
     a.view.validate()?;
     a.hdr.validate(&a.output)?;
+    if a.exact && a.view.light_env.env.is_some() {
+        bail!("--env is for the path tracer: the exact reference has the classic light only (drop --env or --exact)");
+    }
     if a.hdr.wants_float(&a.output) && !a.exact {
         bail!("EXR output, --tonemap and --exposure need --exact (the path tracer writes a PNG)");
     }

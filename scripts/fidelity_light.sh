@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# The real-time shading against the path tracer with one fiber material on both sides (issue
+# 11): the nine straight yarns and the knit swatch of scripts/fidelity.sh, under the classic
+# light (directional + constant ambient) and under an environment (default builtin:studio),
+# real-time simple and --pbr, all with --shadows --self-shadows, against `fibra reference`
+# (Mitsuba 3, hair BSDF of the same FiberMaterial). Under the classic light the exact-geometry
+# reference (simple and --pbr shading) is measured too; it has no environment.
+# Prints a TSV: FLIP against the path tracer at --spp (default 64), and FLIP of a 16-spp path
+# trace against it (the Monte Carlo noise at 16 spp).
+#   scripts/fidelity_light.sh [--out DIR] [--spp N] [--size WxH] [--env SPEC]
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+OUT="$ROOT/target/fidelity/light"; SPP=64; W=160; H=120; ENV=builtin:studio
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --out) OUT="$2"; shift ;;
+        --spp) SPP="$2"; shift ;;
+        --size) W="${2%x*}"; H="${2#*x}"; shift ;;
+        --env) ENV="$2"; shift ;;
+        *) echo "usage: $0 [--out DIR] [--spp N] [--size WxH] [--env SPEC]" >&2; exit 2 ;;
+    esac
+    shift
+done
+mkdir -p "$OUT"
+FIBRA="${FIBRA:-$ROOT/target/release/fibra}"
+[ -x "$FIBRA" ] || (cd "$ROOT" && cargo build -q --release -p fibra)
+if [ -z "${FIBRA_PYTHON:-}" ] && [ -x "$ROOT/.venv/bin/python" ]; then
+    export FIBRA_PYTHON="$ROOT/.venv/bin/python"
+fi
+echo "0.78 0.33 0.18" > "$OUT/colors.txt"
+printf 'type catmull-rom\nup y\n-0.6 0 0\n0.6 0 0\n' > "$OUT/straight.txt"
+"$FIBRA" sample knit -o "$OUT/knit.bcc" 2> /dev/null
+V=(--width "$W" --height "$H" --colors "$OUT/colors.txt")
+L=(--shadows --self-shadows)
+c() { "$FIBRA" compare "$1" "$2" 2> /dev/null; }
+printf 'scene\tlight\tpt_secs\tpt16_vs_pt\texact\texact_pbr\trt\trt_pbr\n'
+for sc in cotton1 cotton2 polyester1 rayon1 rayon2 rayon3 rayon4 silk1 silk2 swatch; do
+    if [ "$sc" = swatch ]; then M=("$OUT/knit.bcc"); else M=("$OUT/straight.txt" --yarn "$sc" --yarn-radius 0.1); fi
+    d="$OUT/$sc"; mkdir -p "$d"
+    for light in classic env; do
+        E=(); [ "$light" = env ] && E=(--env "$ENV")
+        t0=$(date +%s)
+        "$FIBRA" reference "${M[@]}" "${V[@]}" --spp "$SPP" "${E[@]}" -o "$d/pt_$light.png" 2> /dev/null
+        ts=$(( $(date +%s) - t0 ))
+        "$FIBRA" reference "${M[@]}" "${V[@]}" --spp 16 "${E[@]}" -o "$d/pt16_$light.png" 2> /dev/null
+        "$FIBRA" render "${M[@]}" "${V[@]}" "${L[@]}" "${E[@]}" -o "$d/rt_$light.png" 2> /dev/null
+        "$FIBRA" render "${M[@]}" "${V[@]}" "${L[@]}" --pbr "${E[@]}" -o "$d/rt_pbr_$light.png" 2> /dev/null
+        ex=- exp=-
+        if [ "$light" = classic ]; then
+            "$FIBRA" reference --exact "${M[@]}" "${V[@]}" -o "$d/exact.png" 2> /dev/null
+            "$FIBRA" reference --exact "${M[@]}" "${V[@]}" "${L[@]}" --pbr -o "$d/exact_pbr.png" 2> /dev/null
+            ex=$(c "$d/pt_$light.png" "$d/exact.png"); exp=$(c "$d/pt_$light.png" "$d/exact_pbr.png")
+        fi
+        printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$sc" "$light" "$ts" "$(c "$d/pt_$light.png" "$d/pt16_$light.png")" \
+            "$ex" "$exp" "$(c "$d/pt_$light.png" "$d/rt_$light.png")" "$(c "$d/pt_$light.png" "$d/rt_pbr_$light.png")"
+    done
+done
