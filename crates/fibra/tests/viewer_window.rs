@@ -159,6 +159,36 @@ fn window_screenshot_matches_the_headless_render() {
     compare("offscreen 480x360 vs headless", &shot, &big);
 }
 
+/// The viewer lit by an environment, with the physically based fiber (the panel's picker and
+/// toggles start from these options): its screenshot is the headless render of the same.
+#[test]
+fn environment_and_pbr_in_the_window_match_the_headless_render() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let lit = [
+        "--env",
+        "builtin:studio",
+        "--env-rotate",
+        "40",
+        "--pbr",
+        "--shadows",
+    ];
+    let headless = render(dir.path(), "headless_env.png", WINDOW, &lit);
+    let mut extra = vec!["--no-panel"];
+    extra.extend(lit);
+    let (_, _, window) = view(&x, dir.path(), "window_env.png", WINDOW, &extra);
+    compare("environment window vs headless", &window, &headless);
+    // The environment changes the picture (it is not the classic light's).
+    let classic = render(
+        dir.path(),
+        "headless_classic.png",
+        WINDOW,
+        &["--pbr", "--shadows"],
+    );
+    let changed = fibra_gl::mean_abs_diff(&window, &classic);
+    assert!(changed > 2.0, "the environment changes only {changed}/255");
+}
+
 #[test]
 fn a_panel_parameter_change_reaches_the_gpu() {
     let Some(x) = xvfb() else { return };
