@@ -387,3 +387,37 @@ fn the_path_tracer_is_lit_by_the_same_turned_environment() {
     );
     assert!(!d.join("x.png").exists());
 }
+
+#[test]
+fn bad_fiber_materials_are_one_line_errors_on_both_sides() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    tiny_model(d);
+    let cases: [(&[&str], &[&str]); 6] = [
+        (&["--fiber-ior", "0.5"], &["index of refraction", "0.5"]),
+        (&["--fiber-roughness", "2"], &["longitudinal roughness"]),
+        (
+            &["--fiber-azimuthal-roughness", "nan"],
+            &["azimuthal roughness"],
+        ),
+        (&["--fiber-tilt", "45"], &["tilt"]),
+        (&["--fiber-sigma-a", "1,2"], &["--fiber-sigma-a"]),
+        (&["--fiber-sigma-a", "0.1,-1,0"], &["sigma_a"]),
+    ];
+    for cmd in [&["render"][..], &["reference"], &["reference", "--exact"]] {
+        for (bad, names) in cases {
+            let mut args = cmd.to_vec();
+            args.extend(["tiny.bcc", "-o", "out.png"]);
+            args.extend(TINY);
+            args.extend(bad);
+            let out = common::fibra()
+                .current_dir(d)
+                .env("FIBRA_PYTHON", python())
+                .args(&args)
+                .output()
+                .unwrap();
+            common::assert_one_line_error(&out, &format!("{args:?}"), names);
+            assert!(!d.join("out.png").exists(), "{args:?} wrote a picture");
+        }
+    }
+}
