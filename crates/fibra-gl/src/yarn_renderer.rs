@@ -181,11 +181,11 @@ impl Default for RenderSettings {
 pub const PBR_MULTIPLE: f32 = 1.6;
 
 /// [`PBR_MULTIPLE`] under an environment, where the lights' self-shadows come from the ambient
-/// table (lighter than the closed-form chord): 1.3 (measured against the path tracer under
-/// `builtin:studio`, 64 spp, FIDELITY.md "One material": 1.0 left the swatch at FLIP 0.311
-/// against the simple model's 0.288, 1.6 the straight yarns above the simple model, 1.3 is
-/// below it on all ten scenes).
-pub const PBR_MULTIPLE_ENV: f32 = 1.3;
+/// table (lighter than the closed-form chord, and with its multi-bounce fit): 1.15, measured
+/// against the path tracer under `builtin:studio`, 64 spp (FIDELITY.md "One material"): the
+/// straight yarns want less (0.8 best), the swatch more (1.0: FLIP 0.259 against the simple
+/// model's 0.245; 1.15: 0.247; 1.3: 0.246, but cotton1 and cotton2 then above the simple model).
+pub const PBR_MULTIPLE_ENV: f32 = 1.15;
 
 /// The GLSL `#define`s the yarn shaders read, all from Rust constants.
 pub fn yarn_defines() -> ShaderDefines {
