@@ -174,9 +174,9 @@ impl Default for RenderSettings {
 /// The physically based model's between-fiber term: light scattered from fiber to fiber
 /// inside the yarn, as a diffuse lobe of albedo `PBR_MULTIPLE` × the yarn colour. Chiang et
 /// al.'s colour fit makes a fiber mass's multiply scattered albedo the yarn colour (1×); 1.6
-/// is what brings the path tracer's brightness with `--shadows --self-shadows` on (measured,
-/// FIDELITY.md "One material": 0.35 left the yarns 41–68 % and the swatch 45 % too dark; 1.0,
-/// 1.6, 2.0 gave swatch FLIP 0.274, 0.266, 0.297): the closed-form self-shadow dims light that
+/// is what brings the path tracer's brightness with `--shadows --self-shadows` on (measured at
+/// 160×120 against a 16-spp path trace, see FIDELITY.md "One material": 0.35 left the yarns
+/// 41–68 % and the swatch 45 % too dark; 1.0, 1.6, 2.0 gave swatch FLIP 0.274, 0.266, 0.297): the closed-form self-shadow dims light that
 /// in the path tracer diffuses through the ply, and stands in for that.
 pub const PBR_MULTIPLE: f32 = 1.6;
 
