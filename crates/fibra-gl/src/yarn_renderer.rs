@@ -109,9 +109,15 @@ pub struct RenderSettings {
     pub self_shadows: bool,
     /// Optical density of a ply per ply radius, for self-shadows.
     pub self_shadow_density: f32,
-    /// The physically based fiber model (Marschner et al. 2003 lobes) instead of the
-    /// cylinder specular.
+    /// The physically based fiber model (Chiang et al. 2016, the path tracer's hair BSDF)
+    /// instead of the cylinder specular.
     pub pbr: bool,
+    /// The fiber material of the physically based model (the path tracer reads the same).
+    pub fiber: fibra_model::material::FiberMaterial,
+    /// Albedo scale of the physically based model's between-fiber (diffuse) term.
+    pub pbr_multiple: f32,
+    /// The same under an environment, whose self-shadows come from the ambient table.
+    pub pbr_multiple_env: f32,
     /// Patches per draw at most (None: as many as the vertex bound allows).
     pub max_patches_per_draw: Option<u32>,
     /// Environment lighting: the lights (each with a shadow map when `shadows` is on) and the
@@ -153,6 +159,9 @@ impl Default for RenderSettings {
             self_shadows: false,
             self_shadow_density: 1.2,
             pbr: false,
+            fiber: fibra_model::material::FiberMaterial::default(),
+            pbr_multiple: PBR_MULTIPLE,
+            pbr_multiple_env: PBR_MULTIPLE_ENV,
             max_patches_per_draw: None,
             environment: None,
             diffuse: true,
@@ -161,6 +170,22 @@ impl Default for RenderSettings {
         }
     }
 }
+
+/// The physically based model's between-fiber term: light scattered from fiber to fiber
+/// inside the yarn, as a diffuse lobe of albedo `PBR_MULTIPLE` × the yarn colour. Chiang et
+/// al.'s colour fit makes a fiber mass's multiply scattered albedo the yarn colour (1×); 1.6
+/// is what brings the path tracer's brightness with `--shadows --self-shadows` on (measured at
+/// 160×120 against a 16-spp path trace, see FIDELITY.md "One material": 0.35 left the yarns
+/// 41–68 % and the swatch 45 % too dark; 1.0, 1.6, 2.0 gave swatch FLIP 0.274, 0.266, 0.297): the closed-form self-shadow dims light that
+/// in the path tracer diffuses through the ply, and stands in for that.
+pub const PBR_MULTIPLE: f32 = 1.6;
+
+/// [`PBR_MULTIPLE`] under an environment, where the lights' self-shadows come from the ambient
+/// table (lighter than the closed-form chord, and with its multi-bounce fit): 1.15, measured
+/// against the path tracer under `builtin:studio`, 64 spp (FIDELITY.md "One material"): the
+/// straight yarns want less (0.8 best), the swatch more (1.0: FLIP 0.259 against the simple
+/// model's 0.245; 1.15: 0.247; 1.3: 0.246, but cotton1 and cotton2 then above the simple model).
+pub const PBR_MULTIPLE_ENV: f32 = 1.15;
 
 /// The GLSL `#define`s the yarn shaders read, all from Rust constants.
 pub fn yarn_defines() -> ShaderDefines {
@@ -943,7 +968,25 @@ pub fn set_shading_uniforms(program: &Program, s: &RenderSettings) -> Result<(),
     set("env_light_count", 0.into())?;
     set("env_shadow_maps", (ENV_SHADOW_UNIT as i32).into())?;
     set("ambient_table", (AMBIENT_TABLE_UNIT as i32).into())?;
-    set("use_pbr", flag(s.pbr).into())
+    set("use_pbr", flag(s.pbr).into())?;
+    set("pbr_multiple", s.pbr_multiple.into())?;
+    set("pbr_multiple_env", s.pbr_multiple_env.into())?;
+    set_fiber_uniforms(program, &s.fiber.shading())
+}
+
+/// The fiber material's uniforms (`shaders/render/shading.glsl`, `chiang_fiber`).
+pub fn set_fiber_uniforms(
+    program: &Program,
+    f: &fibra_model::material::FiberShading,
+) -> Result<(), GlError> {
+    let set = |name: &str, v: crate::UniformValue| program.set_uniform_if_used(name, v);
+    set("fiber_v", f.v.into())?;
+    set("fiber_s", f.s.into())?;
+    set("fiber_eta", f.eta.into())?;
+    set("fiber_tilt", f.tilt.into())?;
+    set("fiber_sigma_a", Vec3::from_array(f.sigma_a).into())?;
+    set("fiber_sigma_from_color", (f.sigma_from_color as i32).into())?;
+    set("fiber_color_denominator", f.color_denominator.into())
 }
 
 /// Create and fill an RG8 3D texture (linear filtering; r and p clamped, t repeats: the

@@ -68,6 +68,9 @@ pub struct ViewerOptions {
     pub play: bool,
     /// Record the animation's range to this file (PNG pattern, .gif, .mp4), then exit.
     pub record: Option<PathBuf>,
+    /// The environment `settings.environment` was made from, for the panel's picker:
+    /// (`--env` spec, rotation in degrees, scale, light count); `None`: the classic light.
+    pub env: Option<(String, f32, f32, u32)>,
 }
 
 /// What a run measured.

@@ -305,11 +305,13 @@ pub fn run(a: Args) -> Result<()> {
         .map(|s| fibra_viewer::params::split_assignment(s).map(|(k, v)| (k.into(), v.into())))
         .collect::<Result<Vec<_>, _>>()?;
     let v = &a.view;
+    let params = load::yarn(&a.cloth.yarn)?;
+    let settings = v.settings(&params.name);
     let options_up = model.up_dimension;
     let options = ViewerOptions {
         model,
         setup: YarnSetup {
-            params: load::yarn(&a.cloth.yarn)?,
+            params,
             seed: a.cloth.yarn.seed,
             yarn_radius: a.cloth.yarn_radius.or(knit_radius),
             radius_scale: 1.0,
@@ -328,7 +330,7 @@ pub fn run(a: Args) -> Result<()> {
         },
         settings: fibra_gl::RenderSettings {
             environment: v.light_env.split(options_up)?,
-            ..v.settings()
+            ..settings
         },
         colors,
         width: v.width,
@@ -350,6 +352,10 @@ pub fn run(a: Args) -> Result<()> {
         play: !a.paused && a.at.is_none(),
         record: a.record.clone(),
         animation: moving.map(|(m, _)| m),
+        env: v.light_env.env.clone().map(|spec| {
+            let e = &v.light_env;
+            (spec, e.env_rotate, e.env_scale, e.env_lights)
+        }),
     };
     let scripted = options.frames.is_some();
     let recording = a.record.clone();

@@ -15,7 +15,7 @@ pub mod path;
 use crate::cmd::render::{cloth_of, ViewArgs};
 use crate::hdr_out::{self, HdrArgs};
 use crate::load::ClothArgs;
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use fibra_gl::{Camera, ColorFormat, OffscreenTarget};
 use fibra_model::cloth::Cloth;
 use path::{Bsdf, Variant};
@@ -66,10 +66,8 @@ pub fn camera_of(up: u8, cloth: &Cloth, view: &ViewArgs) -> Camera {
 
 fn check_output(a: &Args) -> Result<()> {
     a.view.validate()?;
-    if a.view.light_env.env.is_some() {
-        // The path tracer and the exact pass do not take an environment yet: refused rather
-        // than ignored.
-        bail!("--env is for fibra render and fibra view; fibra reference does not take an environment yet");
+    if a.exact && a.view.light_env.env.is_some() {
+        bail!("--env is for the path tracer: the exact reference has the classic light only (drop --env or --exact)");
     }
     a.hdr.validate(&a.output)?;
     if a.hdr.wants_float(&a.output) && !a.exact {
@@ -133,8 +131,8 @@ fn path_traced(
             "warning: the path-traced reference gives every yarn the first colour (one material); pass --colors with one colour to compare like with like"
         );
     }
-    let settings = a.view.settings();
-    let opts = path::mitsuba_options(
+    let settings = a.view.settings(&cloth.params.name);
+    let mut opts = path::mitsuba_options(
         camera,
         &a.view,
         &settings,
@@ -147,7 +145,25 @@ fn path_traced(
         true => a.output.with_extension("xml"),
         false => temp_scene(&a.output),
     };
-    path::write_scene(cloth, up, opts, &scene)?;
+    // `--env`: the same environment (rotated and scaled as the real-time pass sees it) as the
+    // scene's only light, an `envmap` of a linear EXR beside the scene.
+    let env_file = match a.view.light_env.environment()? {
+        Some(env) => {
+            let file = scene.with_extension("env.exr");
+            env.write_exr(&file)
+                .with_context(|| format!("cannot write {}", file.display()))?;
+            opts.environment = Some(path::mitsuba_environment(&file, up));
+            Some(file)
+        }
+        None => None,
+    };
+    let written = path::write_scene(cloth, up, opts, &scene);
+    if written.is_err() && !a.keep_scene && !a.scene_only {
+        if let Some(f) = &env_file {
+            let _ = std::fs::remove_file(f);
+        }
+    }
+    written?;
     if a.scene_only {
         eprintln!(
             "wrote {} and its curves; render it with: python3 python/fibra_reference.py {} OUT.png",
@@ -159,6 +175,9 @@ fn path_traced(
     let rendered = path::render_scene(&scene, a.variant);
     if !a.keep_scene {
         remove_scene(&scene);
+        if let Some(f) = &env_file {
+            let _ = std::fs::remove_file(f);
+        }
     }
     let (w, h, px) = rendered?;
     fibra_gl::write_png(&a.output, w, h, &path::tone_map(&px))?;
