@@ -66,6 +66,9 @@ fn ctrl_c_during_a_long_generate_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("sweater.obj");
     let mut child = fibra()
+        // The whole export (15.5 GB) would be refused up front on a fuller disk; the test
+        // stops it after a second, so it claims a disk that fits it (see `disk.rs`).
+        .env("FIBRA_FREE_BYTES", "1000000000000")
         .args(["generate", model.to_str().unwrap(), "-o"])
         .arg(&target)
         .stdout(Stdio::piped())
