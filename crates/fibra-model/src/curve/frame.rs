@@ -144,7 +144,9 @@ pub fn frame_normal(n0: Vec3, n1: Vec3, tangent: Vec3, t: f32) -> Vec3 {
 /// eigenvalue of the symmetric 4×4 matrix `N` built from `S_ab = Σ from_a · to_b` (eq. in §4.A).
 /// `N + μ e₀e₀ᵀ` (μ = 1e-9·trace scale, e₀ the identity quaternion) breaks the tie where the
 /// neighbourhood is a straight line (the rotation about it is unseen) towards the smallest
-/// rotation, and moves a well-posed answer by ~1e-9 only. In f64, by Jacobi sweeps.
+/// rotation, and moves a well-posed answer by ~1e-9 only. In f64: the eigenvector in closed
+/// form ([`dominant_eigenvector`], QCP), by Jacobi sweeps where the largest eigenvalue is
+/// (nearly) double.
 pub fn fit_rotation(from: &[Vec3], to: &[Vec3], t_from: Vec3, t_to: Vec3) -> DQuat {
     let mut basis = IDENTITY4;
     fit_rotation_from(from, to, t_from, t_to, &mut basis)
@@ -157,16 +159,9 @@ const IDENTITY4: [[f64; 4]; 4] = [
     [0.0, 0.0, 0.0, 1.0],
 ];
 
-/// [`fit_rotation`] with the Jacobi sweeps started from `basis` (rows: orthonormal vectors,
-/// e.g. the eigenvectors of the neighbouring point's fit, which are close, so one or two sweeps
-/// finish); `basis` is left holding this fit's eigenvectors. The answer is the same to ~1e-13.
-pub fn fit_rotation_from(
-    from: &[Vec3],
-    to: &[Vec3],
-    t_from: Vec3,
-    t_to: Vec3,
-    basis: &mut [[f64; 4]; 4],
-) -> DQuat {
+/// Horn's symmetric 4×4 matrix `N` (§4.A) of the pairs `from → to` about their centroids plus
+/// the tangent pair, with the identity tie-break of [`fit_rotation`].
+fn horn_matrix(from: &[Vec3], to: &[Vec3], t_from: Vec3, t_to: Vec3) -> [[f64; 4]; 4] {
     let k = from.len().min(to.len());
     let mean = |v: &[Vec3]| v[..k].iter().map(|p| p.as_dvec3()).sum::<DVec3>() / k.max(1) as f64;
     let (cf, ct) = (mean(from), mean(to));
@@ -194,12 +189,31 @@ pub fn fit_rotation_from(
         [sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz],
     ];
     n[0][0] += 1e-9 * (spread + w);
-    let (values, vectors) = jacobi_eigen4(n, *basis);
-    *basis = vectors;
-    let best = (0..4)
-        .max_by(|&a, &b| values[a].total_cmp(&values[b]))
-        .unwrap_or(0);
-    let v = vectors[best];
+    n
+}
+
+/// [`fit_rotation`] with the Jacobi sweeps (when they are needed) started from `basis` (rows: orthonormal vectors,
+/// e.g. the eigenvectors of the neighbouring point's fit, which are close, so one or two sweeps
+/// finish); `basis` is left holding this fit's eigenvectors. The answer is the same to ~1e-13.
+pub fn fit_rotation_from(
+    from: &[Vec3],
+    to: &[Vec3],
+    t_from: Vec3,
+    t_to: Vec3,
+    basis: &mut [[f64; 4]; 4],
+) -> DQuat {
+    let n = horn_matrix(from, to, t_from, t_to);
+    let v = match dominant_eigenvector(&n) {
+        Some(v) => v,
+        None => {
+            let (values, vectors) = jacobi_eigen4(n, *basis);
+            *basis = vectors;
+            let best = (0..4)
+                .max_by(|&a, &b| values[a].total_cmp(&values[b]))
+                .unwrap_or(0);
+            vectors[best]
+        }
+    };
     let q = DQuat::from_xyzw(v[1], v[2], v[3], v[0]);
     let q = if q.w < 0.0 { -q } else { q };
     if q.is_finite() && q.length_squared() > 0.5 {
@@ -207,6 +221,93 @@ pub fn fit_rotation_from(
     } else {
         DQuat::IDENTITY
     }
+}
+
+/// The unit eigenvector of the largest eigenvalue of the symmetric 4×4 matrix `m` in closed
+/// form, as Theobald's QCP does for Horn's matrix (Theobald, "Rapid calculation of RMSDs using a
+/// quaternion-based characteristic polynomial", Acta Cryst. A61, 2005; Liu, Agrafiotis &
+/// Theobald, J. Comput. Chem. 31, 2010): the largest root λ of the characteristic polynomial
+/// det(m − λI) by Newton's method from above (Gershgorin's bound; with all roots real the
+/// iterates fall monotonically onto the largest), then the eigenvector as a column of the
+/// adjugate of m − λI, which is rank one when λ is simple. `None` where λ is (nearly) a double
+/// root, e.g. a straight neighbourhood, whose rotation about itself is unseen: there the
+/// adjugate vanishes and [`jacobi_eigen4`] decides, with its tie-break.
+#[allow(clippy::needless_range_loop)] // cofactors read clearest as index arithmetic
+fn dominant_eigenvector(m: &[[f64; 4]; 4]) -> Option<[f64; 4]> {
+    let det3 = |a: &[[f64; 4]; 4], r: [usize; 3], c: [usize; 3]| {
+        a[r[0]][c[0]] * (a[r[1]][c[1]] * a[r[2]][c[2]] - a[r[1]][c[2]] * a[r[2]][c[1]])
+            - a[r[0]][c[1]] * (a[r[1]][c[0]] * a[r[2]][c[2]] - a[r[1]][c[2]] * a[r[2]][c[0]])
+            + a[r[0]][c[2]] * (a[r[1]][c[0]] * a[r[2]][c[1]] - a[r[1]][c[1]] * a[r[2]][c[0]])
+    };
+    let others = |i: usize| -> [usize; 3] {
+        match i {
+            0 => [1, 2, 3],
+            1 => [0, 2, 3],
+            2 => [0, 1, 3],
+            _ => [0, 1, 2],
+        }
+    };
+    // det(m − λI) = λ⁴ + c3 λ³ + c2 λ² + c1 λ + c0, from the principal minors of m.
+    let c3 = -(m[0][0] + m[1][1] + m[2][2] + m[3][3]);
+    let mut c2 = 0.0;
+    for i in 0..4 {
+        for j in (i + 1)..4 {
+            c2 += m[i][i] * m[j][j] - m[i][j] * m[j][i];
+        }
+    }
+    let c1 = -(0..4).map(|i| det3(m, others(i), others(i))).sum::<f64>();
+    let c0 = (0..4)
+        .map(|j| {
+            let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+            sign * m[0][j] * det3(m, [1, 2, 3], others(j))
+        })
+        .sum::<f64>();
+    let scale = m.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+    if !(scale.is_finite() && scale > 0.0) {
+        return None;
+    }
+    let mut lambda = (0..4)
+        .map(|i| {
+            m[i][i]
+                + (0..4)
+                    .filter(|&j| j != i)
+                    .map(|j| m[i][j].abs())
+                    .sum::<f64>()
+        })
+        .fold(f64::MIN, f64::max);
+    for _ in 0..60 {
+        let p = (((lambda + c3) * lambda + c2) * lambda + c1) * lambda + c0;
+        let dp = ((4.0 * lambda + 3.0 * c3) * lambda + 2.0 * c2) * lambda + c1;
+        if dp == 0.0 {
+            break;
+        }
+        let step = p / dp;
+        lambda -= step;
+        if step.abs() <= 1e-15 * scale {
+            break;
+        }
+    }
+    let mut a = *m;
+    for (i, row) in a.iter_mut().enumerate() {
+        row[i] -= lambda;
+    }
+    // adj(a)_ij = (−1)^(i+j) · minor_ji; for a simple λ, adj(a) = κ·v·vᵀ, so the column of the
+    // largest diagonal entry is the best-conditioned copy of v.
+    let cof = |i: usize, j: usize| {
+        let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+        sign * det3(&a, others(j), others(i))
+    };
+    let diag = [cof(0, 0), cof(1, 1), cof(2, 2), cof(3, 3)];
+    let k = (0..4)
+        .max_by(|&x, &y| diag[x].abs().total_cmp(&diag[y].abs()))
+        .unwrap_or(0);
+    // A gap to the next eigenvalue under 1e-6 of the matrix's scale: leave it to Jacobi.
+    if !(diag[k].abs() > 1e-6 * scale * scale * scale) {
+        return None;
+    }
+    let v = [cof(0, k), cof(1, k), cof(2, k), cof(3, k)];
+    let len = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    (len.is_finite() && len > 0.0).then(|| v.map(|x| x / len))
 }
 
 /// Eigenvalues and unit eigenvectors (`vectors[i]` belongs to `values[i]`) of a symmetric 4×4
@@ -426,6 +527,52 @@ mod tests {
         for v in [Vec3::X, Vec3::Y, Vec3::Z] {
             assert!((fit * v - q * v).length() < 1e-4, "{fit:?}");
         }
+    }
+
+    #[test]
+    fn the_closed_form_eigenvector_is_jacobis_or_defers_to_it() {
+        // Horn matrices of random motions of curved neighbourhoods: the closed form answers
+        // and agrees with Jacobi's eigenvector of the largest eigenvalue (up to sign).
+        let mut answered = 0;
+        for k in 0..200 {
+            let f = k as f32 * 0.37;
+            let from: Vec<Vec3> = (0..5)
+                .map(|i| {
+                    let x = i as f32 * 0.2;
+                    Vec3::new(x, (0.5 + f.sin()) * x * x, 0.2 * (3.0 * x + f).sin())
+                })
+                .collect();
+            let q = Quat::from_axis_angle(Vec3::new(f.cos(), 1.0, f.sin()).normalize(), f);
+            let to: Vec<Vec3> = from
+                .iter()
+                .enumerate()
+                .map(|(i, p)| q * *p + Vec3::splat(0.01 * (i as f32 * f).cos()))
+                .collect();
+            let t = (from[3] - from[1]).normalize();
+            let n = horn_matrix(&from, &to, t, q * t);
+            let (values, vectors) = jacobi_eigen4(n, IDENTITY4);
+            let best = (0..4)
+                .max_by(|&a, &b| values[a].total_cmp(&values[b]))
+                .unwrap();
+            if let Some(v) = dominant_eigenvector(&n) {
+                answered += 1;
+                let d: f64 = (0..4).map(|i| v[i] * vectors[best][i]).sum();
+                assert!(
+                    1.0 - d.abs() < 1e-12,
+                    "motion {k}: {v:?} vs {:?}",
+                    vectors[best]
+                );
+            }
+        }
+        assert!(answered > 150, "the closed form answered {answered} of 200");
+        // A straight line: the largest eigenvalue is double, the closed form defers to Jacobi.
+        let line: Vec<Vec3> = (0..5).map(|i| Vec3::X * i as f32).collect();
+        let q = Quat::from_axis_angle(Vec3::Z, 0.4);
+        let moved: Vec<Vec3> = line.iter().map(|p| q * *p).collect();
+        assert_eq!(
+            dominant_eigenvector(&horn_matrix(&line, &moved, Vec3::X, q * Vec3::X)),
+            None
+        );
     }
 
     #[test]

@@ -138,8 +138,13 @@ impl YarnCurve {
                 .iter()
                 .map(|&k| Vec3::from_array(raw[k]))
                 .collect(),
+            closed: self.closed,
+            alpha: self.alpha,
+            arc_length: self.arc_length.clone(),
             normals: Vec::new(),
-            ..self.clone()
+            dropped_points: self.dropped_points,
+            kept: self.kept.clone(),
+            rest_speeds: self.rest_speeds.clone(),
         };
         let tangents = curve.point_tangents();
         let n = self.points.len();
