@@ -257,8 +257,8 @@ fn dominant_eigenvector(m: &[[f64; 4]; 4]) -> Option<[f64; 4]> {
     }
     let c1 = -(0..4).map(|i| det3(m, others(i), others(i))).sum::<f64>();
     let c0 = (0..4)
-        .map(|j| {
-            let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+        .map(|j: usize| {
+            let sign = if j.is_multiple_of(2) { 1.0 } else { -1.0 };
             sign * m[0][j] * det3(m, [1, 2, 3], others(j))
         })
         .sum::<f64>();
@@ -294,7 +294,7 @@ fn dominant_eigenvector(m: &[[f64; 4]; 4]) -> Option<[f64; 4]> {
     // adj(a)_ij = (−1)^(i+j) · minor_ji; for a simple λ, adj(a) = κ·v·vᵀ, so the column of the
     // largest diagonal entry is the best-conditioned copy of v.
     let cof = |i: usize, j: usize| {
-        let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if (i + j).is_multiple_of(2) { 1.0 } else { -1.0 };
         sign * det3(&a, others(j), others(i))
     };
     let diag = [cof(0, 0), cof(1, 1), cof(2, 2), cof(3, 3)];
@@ -302,7 +302,7 @@ fn dominant_eigenvector(m: &[[f64; 4]; 4]) -> Option<[f64; 4]> {
         .max_by(|&x, &y| diag[x].abs().total_cmp(&diag[y].abs()))
         .unwrap_or(0);
     // A gap to the next eigenvalue under 1e-6 of the matrix's scale: leave it to Jacobi.
-    if !(diag[k].abs() > 1e-6 * scale * scale * scale) {
+    if diag[k].is_nan() || diag[k].abs() <= 1e-6 * scale * scale * scale {
         return None;
     }
     let v = [cof(0, k), cof(1, k), cof(2, k), cof(3, k)];
