@@ -409,8 +409,6 @@ fn rest_cloth(path: &Path, args: &ClothArgs, first: &BccFile, radius: f32) -> Re
 }
 
 struct Deformed {
-    /// Frame 0's cloth, already made (handed out once).
-    first_cloth: Option<Cloth>,
     model: BccFile,
     deform: Deformation,
     build: Builder,
@@ -419,18 +417,12 @@ struct Deformed {
 
 impl ClothFrames for Deformed {
     fn rewind(&mut self) -> bool {
-        self.first_cloth = None;
         self.build.rewind()
     }
     fn frames(&self) -> Option<u64> {
         Some(self.frames)
     }
     fn cloth(&mut self, i: u64) -> Result<Option<Cloth>> {
-        if i == 0 {
-            if let Some(c) = self.first_cloth.take() {
-                return Ok(Some(c));
-            }
-        }
         let mut m = self.model.clone();
         for c in &mut m.curves {
             for p in &mut c.points {
@@ -443,8 +435,6 @@ impl ClothFrames for Deformed {
 
 struct Files {
     first: BccFile,
-    /// Frame 0's cloth, already made (handed out once).
-    first_cloth: Option<Cloth>,
     paths: Vec<PathBuf>,
     args: ClothArgs,
     build: Builder,
@@ -452,18 +442,12 @@ struct Files {
 
 impl ClothFrames for Files {
     fn rewind(&mut self) -> bool {
-        self.first_cloth = None;
         self.build.rewind()
     }
     fn frames(&self) -> Option<u64> {
         Some(self.paths.len() as u64)
     }
     fn cloth(&mut self, i: u64) -> Result<Option<Cloth>> {
-        if i == 0 {
-            if let Some(c) = self.first_cloth.take() {
-                return Ok(Some(c));
-            }
-        }
         let path = &self.paths[i as usize];
         let m = load::model(path, &self.args)?.file;
         same_topology(&self.first, &m, i, path)?;
@@ -472,7 +456,6 @@ impl ClothFrames for Files {
 }
 
 struct Meshes {
-    first_cloth: Option<Cloth>,
     knit: fibra_knit::Knit,
     first: fibra_model::mesh::TriMesh,
     paths: Vec<PathBuf>,
@@ -482,18 +465,12 @@ struct Meshes {
 
 impl ClothFrames for Meshes {
     fn rewind(&mut self) -> bool {
-        self.first_cloth = None;
         self.build.rewind()
     }
     fn frames(&self) -> Option<u64> {
         Some(self.paths.len() as u64)
     }
     fn cloth(&mut self, i: u64) -> Result<Option<Cloth>> {
-        if i == 0 {
-            if let Some(c) = self.first_cloth.take() {
-                return Ok(Some(c));
-            }
-        }
         let path = &self.paths[i as usize];
         let mesh = self.args.knit.mesh(path)?;
         let (v0, t0) = (self.first.positions.len(), self.first.tris.len());
@@ -546,10 +523,9 @@ pub fn motion(
             let build = Builder::new(args, &l.model, &l.cloth, !anim.no_coherence)?;
             return Ok(Some(Motion {
                 up: l.model.up_dimension,
-                first: l.cloth.clone(),
+                first: l.cloth,
                 colors,
                 frames: Box::new(Meshes {
-                    first_cloth: Some(l.cloth),
                     knit,
                     first: mesh,
                     paths,
@@ -573,10 +549,9 @@ pub fn motion(
         };
         return Ok(Some(Motion {
             up: l.model.up_dimension,
-            first: first.clone(),
+            first,
             colors: l.colors,
             frames: Box::new(Files {
-                first_cloth: Some(first),
                 first: l.model,
                 paths,
                 args: args.clone(),
@@ -615,7 +590,6 @@ pub fn motion(
             last: None,
             rest: None,
         },
-        first_cloth: None,
         model,
         deform,
         frames,
@@ -633,7 +607,6 @@ pub fn motion(
         deformed.build.rest = Some(rest);
     }
     let first = deformed.cloth(0)?.context("frame 0")?;
-    deformed.first_cloth = Some(first.clone());
     Ok(Some(Motion {
         up: deformed.model.up_dimension,
         first,

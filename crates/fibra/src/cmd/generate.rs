@@ -148,8 +148,8 @@ fn run_sequence(a: &Args, opts: &GenOptions, mut m: Motion) -> Result<()> {
     progress::interrupted();
     let started = Instant::now();
     for i in 0..range.end {
-        let next = m.frames.cloth(i)?;
-        if let Some(c) = next {
+        // Frame 0 is `m.first`; the frames start past it.
+        if let Some(c) = if i == 0 { None } else { m.frames.cloth(i)? } {
             m.first = c;
         }
         if i < range.start {
@@ -218,7 +218,8 @@ fn write_usd_animation(
     let start = Instant::now();
     let mut per_frame = GenStats::default();
     for i in 0..range.end {
-        if let Some(c) = m.frames.cloth(i)? {
+        // Frame 0 is `m.first`; the frames start past it.
+        if let Some(c) = if i == 0 { None } else { m.frames.cloth(i)? } {
             m.first = c;
         }
         if i < range.start {

@@ -4,7 +4,7 @@
 use crate::animate::{self, AnimArgs};
 use crate::camera_path::{CameraArgs, CameraMotion};
 use crate::cmd::sample::sample_file;
-use crate::cmd::sequence::{self, parse_frame_range, StillCloth};
+use crate::cmd::sequence::{self, parse_frame_range, ClothFrames, StillCloth};
 use crate::hdr_out::{self, HdrArgs};
 use crate::load::{self, ClothArgs};
 use crate::video::{frame_pattern, OutputKind};
@@ -551,41 +551,35 @@ pub fn run(a: Args) -> Result<()> {
         .transpose()
         .map_err(|e| anyhow::anyhow!("--frame-range: {e}"))?;
     let anim_frames = a.frames.map(u64::from).or(motion.frames(a.fps));
+    let camera_moves = motion != CameraMotion::Fixed;
+    // A sequence of an animation, or of a still model seen by a moving camera.
+    let sequence = |up, first: &Cloth, cloth: &mut dyn ClothFrames, colors: &[[f32; 3]]| {
+        sequence::render(
+            sequence::Sequence {
+                up,
+                first,
+                cloth,
+                camera: motion,
+                view: &a.view,
+                colors,
+                fps: a.fps,
+                range,
+                stats: a.stats,
+                exposure_ev: a.hdr.exposure,
+            },
+            &a.output,
+        )
+    };
     if let Some(mut m) = animate::motion(a.model.as_deref(), &a.cloth, &a.anim, anim_frames)? {
         still_only("an animation")?;
         let colors = a.view.colors_or(m.colors.take())?;
-        let seq = sequence::Sequence {
-            up: m.up,
-            first: &m.first,
-            cloth: m.frames.as_mut(),
-            camera: motion,
-            view: &a.view,
-            colors: &colors,
-            fps: a.fps,
-            range,
-            stats: a.stats,
-            exposure_ev: a.hdr.exposure,
-        };
-        return sequence::render(seq, &a.output);
+        return sequence(m.up, &m.first, m.frames.as_mut(), &colors);
     }
-    if motion != CameraMotion::Fixed || kind != OutputKind::Png || a.frame_range.is_some() {
+    if camera_moves || kind != OutputKind::Png || a.frame_range.is_some() {
         still_only("a sequence")?;
         let (up, cloth, own) = cloth_of(a.model.as_deref(), &a.cloth)?;
         let colors = a.view.colors_or(own)?;
-        let mut frames = StillCloth(Some(cloth.clone()));
-        let seq = sequence::Sequence {
-            up,
-            first: &cloth,
-            cloth: &mut frames,
-            camera: motion,
-            view: &a.view,
-            colors: &colors,
-            fps: a.fps,
-            range,
-            stats: a.stats,
-            exposure_ev: a.hdr.exposure,
-        };
-        return sequence::render(seq, &a.output);
+        return sequence(up, &cloth, &mut StillCloth, &colors);
     }
     let frames = a.frames.unwrap_or(1);
     // An EXR holds 16 bytes a pixel before its (lossless) compression.

@@ -16,7 +16,7 @@ use crate::cmd::render::ViewArgs;
 use crate::disk;
 use crate::progress;
 use crate::video::{FrameWriter, OutputKind};
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
 use fibra_gl::frame::{bind_and_clear, new_target, new_target_as, FrameSize};
 use fibra_gl::yarn_block::max_real_fibers_per_ply;
@@ -75,25 +75,27 @@ impl FrameRange {
 pub trait ClothFrames: Send {
     /// The number of frames (`None`: a still model, any number).
     fn frames(&self) -> Option<u64>;
-    /// The cloth of frame `i`; `None` when it is the same as the frame before's.
+    /// The cloth of frame `i`; `None` when it is the same as the frame before's. Frame 0 is
+    /// made with the frames (the animation's `first` cloth) and they start past it: asked in
+    /// order, they are asked from frame 1 on.
     fn cloth(&mut self, i: u64) -> Result<Option<Cloth>>;
     /// Starts again from the rest pose, so that frame 0 comes next; returns whether each
     /// frame depends on the frames before it (temporal coherence: then frames are asked in
-    /// order, 0, 1, 2, …, as a sequence renders them). Frames made independently: `false`.
+    /// order, 1, 2, …, as a sequence renders them). Frames made independently: `false`.
     fn rewind(&mut self) -> bool {
         false
     }
 }
 
-/// A model that does not move.
-pub struct StillCloth(pub Option<Cloth>);
+/// A model that does not move: every frame is the first.
+pub struct StillCloth;
 
 impl ClothFrames for StillCloth {
     fn frames(&self) -> Option<u64> {
         None
     }
     fn cloth(&mut self, _i: u64) -> Result<Option<Cloth>> {
-        Ok(self.0.take())
+        Ok(None)
     }
 }
 
@@ -212,7 +214,7 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
     // Frames before the range still advance an animation that is only told what changed.
     for i in 0..range.end {
         let t0 = Instant::now();
-        let next = seq.cloth.cloth(i)?;
+        let next = if i == 0 { None } else { seq.cloth.cloth(i)? };
         if i < range.start {
             if next.is_some() {
                 pending = next;
@@ -220,28 +222,25 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
             continue;
         }
         let next = next.or_else(|| pending.take());
-        if let Some(c) = next {
-            match renderer.as_mut() {
-                // Same curves and control points: only the control points are uploaded again
-                // (the fiber tables, the core texture and the ambient table stay).
-                Some(r) => r.set_pose(&c)?,
-                None => {
-                    let mut r = YarnRenderer::new(
-                        &gl,
-                        &c,
-                        core_img(),
-                        seq.colors,
-                        yarn_program(&gl, None)?,
-                    )?;
-                    if settings.environment.is_some() {
-                        crate::cmd::render::upload_ambient_table(&mut r, &c)?;
-                    }
-                    renderer = Some(r);
-                }
+        let r = match (renderer.as_mut(), next) {
+            // Same curves and control points: only the control points are uploaded again
+            // (the fiber tables, the core texture and the ambient table stay).
+            (Some(r), Some(c)) => {
+                r.set_pose(&c)?;
+                r
             }
-        }
+            (Some(r), None) => r,
+            (None, c) => {
+                let c = c.as_ref().unwrap_or(seq.first);
+                let mut r =
+                    YarnRenderer::new(&gl, c, core_img(), seq.colors, yarn_program(&gl, None)?)?;
+                if settings.environment.is_some() {
+                    crate::cmd::render::upload_ambient_table(&mut r, c)?;
+                }
+                renderer.insert(r)
+            }
+        };
         build_s += t0.elapsed().as_secs_f64();
-        let r = renderer.as_ref().context("no cloth for the first frame")?;
         let t1 = Instant::now();
         let camera = seq.camera.camera(i, n, seq.fps, &base);
         bind_and_clear(&target);
