@@ -35,6 +35,10 @@ pub struct PlyCoverage {
     pub span: f32,
     /// Covered fraction at (i + 0.5)/PROFILE_BINS · span from a ply's center.
     pub ply: [f32; PROFILE_BINS],
+    /// The distance AO's weight smoothstep(r) of the fiber a camera sees first of one ply, at
+    /// the same positions across it (averaged where the ply covers): what a core that stands
+    /// for all of its ply's fibers (λ < 1) shows, where its texture holds the inner fibers only.
+    pub ply_visible_ao: [f32; PROFILE_BINS],
     /// The distance AO's weight smoothstep(r) (seed §13, `distance_ao`) averaged over the
     /// fibers a camera sees first across a whole yarn (r: their distance from their ply's
     /// center over E): what a whole-yarn ribbon's AO stands for.
@@ -45,23 +49,35 @@ impl PlyCoverage {
     pub fn new(cloth: &Cloth) -> PlyCoverage {
         let p = &cloth.params;
         let span = p.ellipse_long.max(p.ellipse_short);
+        let (ply, ply_visible_ao) = profile(cloth, span);
         PlyCoverage {
             span,
-            ply: profile(cloth, span),
+            ply,
+            ply_visible_ao,
             yarn_visible_ao: visible_ao(cloth),
         }
     }
 }
 
-fn profile(cloth: &Cloth, span: f32) -> [f32; PROFILE_BINS] {
+/// smoothstep(0, 1, r), as `distance_ao` in shading.glsl.
+fn ao_weight(radial: f32) -> f32 {
+    radial * radial * (3.0 - 2.0 * radial)
+}
+
+/// The covered fraction and the front fiber's AO weight across a ply, from its center out.
+fn profile(cloth: &Cloth, span: f32) -> ([f32; PROFILE_BINS], [f32; PROFILE_BINS]) {
     let t = &cloth.table;
     let c = &cloth.consts;
     let r = cloth.params.fiber_radius;
     let half_cells = PROFILE_BINS * CELLS_PER_BIN;
     let cells = 2 * half_cells;
     let cell = span.max(1e-9) / half_cells as f32;
+    let e = span.max(1e-9);
     let mut sum = vec![0u32; cells];
-    let mut hit = vec![false; cells];
+    let mut ao_sum = vec![0.0f64; cells];
+    // Per cell at one cross-section: the nearest fiber's height toward the camera (+y) and
+    // its radial position (distance to the ply center over E).
+    let mut front = vec![(f32::NEG_INFINITY, 0.0f32); cells];
     let length = c.ply_pitch.abs().max(c.fiber_pitch.abs());
     let length = if length.is_finite() && length > 0.0 {
         length
@@ -72,35 +88,50 @@ fn profile(cloth: &Cloth, span: f32) -> [f32; PROFILE_BINS] {
     for k in 0..Z_SAMPLES {
         let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
         for ply in 0..t.ply_count {
-            hit.iter_mut().for_each(|h| *h = false);
-            let center = ply_center_in_yarn(c, ply, z).x;
+            front.iter_mut().for_each(|f| *f = (f32::NEG_INFINITY, 0.0));
+            let center = ply_center_in_yarn(c, ply, z).truncate();
             for j in 0..t.fibers_per_ply {
                 let (f, row) = t.fiber(ply, j);
-                let x = fiber_point_in_yarn(c, f, row, z).p.x - center;
-                let lo = ((x - r) / cell + half_cells as f32).floor().max(0.0) as usize;
-                let hi = ((x + r) / cell + half_cells as f32)
+                let q = fiber_point_in_yarn(c, f, row, z).p.truncate() - center;
+                let radial = (q.length() / e).min(1.0);
+                let lo = ((q.x - r) / cell + half_cells as f32).floor().max(0.0) as usize;
+                let hi = ((q.x + r) / cell + half_cells as f32)
                     .ceil()
                     .min(cells as f32) as usize;
-                for h in hit.iter_mut().take(hi).skip(lo) {
-                    *h = true;
+                for fr in front.iter_mut().take(hi).skip(lo) {
+                    if q.y > fr.0 {
+                        *fr = (q.y, radial);
+                    }
                 }
             }
-            for (s, h) in sum.iter_mut().zip(&hit) {
-                *s += u32::from(*h);
+            for ((s, a), &(y, radial)) in sum.iter_mut().zip(ao_sum.iter_mut()).zip(&front) {
+                if y > f32::NEG_INFINITY {
+                    *s += 1;
+                    *a += f64::from(ao_weight(radial));
+                }
             }
             layers += 1;
         }
     }
     let mut out = [0.0f32; PROFILE_BINS];
-    for (b, o) in out.iter_mut().enumerate() {
-        let mut total = 0u32;
+    let mut ao = [1.0f32; PROFILE_BINS];
+    for (b, (o, a)) in out.iter_mut().zip(ao.iter_mut()).enumerate() {
+        let (mut total, mut weight) = (0u32, 0.0f64);
         for i in 0..CELLS_PER_BIN {
-            total += sum[half_cells + b * CELLS_PER_BIN + i];
-            total += sum[half_cells - 1 - b * CELLS_PER_BIN - i];
+            for k in [
+                half_cells + b * CELLS_PER_BIN + i,
+                half_cells - 1 - b * CELLS_PER_BIN - i,
+            ] {
+                total += sum[k];
+                weight += ao_sum[k];
+            }
         }
         *o = total as f32 / (2 * CELLS_PER_BIN) as f32 / layers.max(1) as f32;
+        if total > 0 {
+            *a = (weight / f64::from(total)) as f32;
+        }
     }
-    out
+    (out, ao)
 }
 
 /// Mean smoothstep(r) of the nearest fiber (seen from +y) over the cells a yarn covers.
@@ -143,8 +174,7 @@ fn visible_ao(cloth: &Cloth) -> f32 {
         }
         for &(y, radial) in &front {
             if y > f32::NEG_INFINITY {
-                // smoothstep(0, 1, r), as distance_ao in shading.glsl.
-                sum += f64::from(radial * radial * (3.0 - 2.0 * radial));
+                sum += f64::from(ao_weight(radial));
                 count += 1;
             }
         }
@@ -172,7 +202,26 @@ mod tests {
     #[test]
     fn a_ply_is_dense_at_its_center_and_thins_out_to_its_edge() {
         let pr = PlyCoverage::new(&cloth(0.0012));
-        println!("{:?} visible AO weight {}", pr.ply, pr.yarn_visible_ao);
+        println!(
+            "{:?} visible AO weight {} across a ply {:?}",
+            pr.ply, pr.yarn_visible_ao, pr.ply_visible_ao
+        );
+        // The fiber seen first at a distance x from the ply's center lies at least |x| from
+        // it (radial ≥ |x|/E): its AO weight is at least smoothstep of the bin's inner edge,
+        // and rises toward the rim; the front of a dense ply is deeper than its rim.
+        for (b, w) in pr.ply_visible_ao.iter().enumerate() {
+            let x = b as f32 / PROFILE_BINS as f32;
+            assert!(
+                *w <= 1.0 && *w >= ao_weight(x) - 1e-3,
+                "bin {b}: {:?}",
+                pr.ply_visible_ao
+            );
+        }
+        assert!(
+            pr.ply_visible_ao[PROFILE_BINS - 1] > pr.ply_visible_ao[0] + 0.2,
+            "{:?}",
+            pr.ply_visible_ao
+        );
         assert!((0.0..=1.0).contains(&pr.yarn_visible_ao));
         // cotton1: 75 fibers of radius 0.0012 in a ply of semi-axis 0.0257, crowded toward
         // the center (p(R) of Zhao et al. 2016 Eq. 1 falls to ε = 0 at R = 1).

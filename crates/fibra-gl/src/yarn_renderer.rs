@@ -812,6 +812,9 @@ impl YarnRenderer {
         for (i, c) in cov.ply.iter().enumerate() {
             self.set(&format!("ply_coverage[{i}]"), *c)?;
         }
+        for (i, a) in cov.ply_visible_ao.iter().enumerate() {
+            self.set(&format!("ply_visible_ao[{i}]"), *a)?;
+        }
         set_shading_uniforms(&self.program, s)?;
         for (unit, name) in [
             "fiber_table",

@@ -12,6 +12,29 @@ float cylinder_specular(vec3 T, vec3 L, vec3 V, float k, float beta) {
     return k * cos_half_phi * exp(-theta_h * theta_h / (2.0 * beta * beta));
 }
 
+// A fiber's Lambert diffuse averaged over its visible width: max(N·L, 0) with the cylinder
+// normal N(v) = S·v + W·√(1 − v²), v uniform in [−1, 1] (W: the camera direction across the
+// fiber, S = T × W). That is what a pixel shows of fibers narrower than it (the exact pass
+// shades each fiber ribbon at the centroid of the samples it covers, so sub-pixel fibers average
+// over v). With v = sin φ and L⊥ = ρ·(sin φ₀ S + cos φ₀ W), φ₀ ∈ [0, π]:
+// ½∫ max(ρ cos(φ − φ₀), 0) cos φ dφ over [−π/2, π/2] = ¼ ρ (sin φ₀ + (π − φ₀) cos φ₀)
+// (the lit part of the half-cylinder is φ ∈ [φ₀ − π/2, π/2]). π/4 for a light behind the camera,
+// 1/4 for one from the side, 0 from behind. Used where a core texel stands for many fibers.
+float fiber_diffuse_mean(vec3 T, vec3 L, vec3 V) {
+    vec3 w = V - dot(V, T) * T;
+    float wl = length(w);
+    vec3 W = wl > 1e-5 ? w / wl : normalize(abs(T.x) < 0.9 ? cross(T, vec3(1.0, 0.0, 0.0)) : cross(T, vec3(0.0, 1.0, 0.0)));
+    vec3 S = cross(T, W);
+    float a = dot(L, S);
+    float b = dot(L, W);
+    float rho = sqrt(a * a + b * b);
+    if (rho < 1e-6) {
+        return 0.0;
+    }
+    float phi0 = acos(clamp(b / rho, -1.0, 1.0));
+    return 0.25 * (abs(a) + (FIBRA_PI - phi0) * b);
+}
+
 // Kajiya & Kay 1989: diffuse sin(T, L), specular sin(T, H)^p (reference §3.4).
 vec2 kajiya_kay(vec3 T, vec3 L, vec3 V, float p) {
     vec3 H = normalize(L + V);

@@ -42,6 +42,18 @@ vec3 kind_color(float kind) {
     return vec3(0.9, 0.15, 0.15);
 }
 
+// How much a core texel stands for fibers narrower than a pixel (0: its fibers are resolved and
+// the texel's own normal is the fiber's; 1: the texel is a mip average of many fibers, whose
+// normals must not be averaged before shading: fiber_diffuse_mean instead). Set in main.
+float sub_pixel = 0.0;
+
+// Lambert's cosine of the fragment: max(N·L, 0), or over sub-pixel fibers its mean over each
+// fiber's visible width (shading.glsl fiber_diffuse_mean).
+float diffuse_cosine(vec3 L, vec3 N, vec3 T_shade, vec3 V) {
+    float direct = max(dot(N, L), 0.0);
+    return sub_pixel > 0.0 ? mix(direct, fiber_diffuse_mean(T_shade, L, V), sub_pixel) : direct;
+}
+
 // One light's reflected radiance per unit light colour: the shading model's diffuse and
 // specular terms, each scaled by its component switch.
 vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao, float multiple) {
@@ -50,12 +62,12 @@ vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao, f
         // FiberMaterial) under the light's irradiance π·light_color (`fibra reference`'s
         // directional light), plus light scattered between fibers as a diffuse term.
         vec3 single = chiang_fiber(T_shade, N, L, V, fiber_sigma_a_of(base));
-        return FIBRA_PI * single * specular_on + base * multiple * max(dot(N, L), 0.0) * diffuse_on;
+        return FIBRA_PI * single * specular_on + base * multiple * diffuse_cosine(L, N, T_shade, V) * diffuse_on;
     } else if (use_kajiya_kay) {
         vec2 kk = kajiya_kay(T_shade, L, V, 38.0);
         return base * kk.x * mix(1.0, ao, 0.5) * diffuse_on + vec3(0.6 * kk.y * specular_k / 0.2) * specular_on;
     }
-    float diffuse = max(dot(N, L), 0.0);
+    float diffuse = diffuse_cosine(L, N, T_shade, V);
     float specular = cylinder_specular(T_shade, L, V, specular_k, specular_beta);
     return base * diffuse * mix(1.0, ao, 0.5) * diffuse_on + vec3(specular) * specular_on;
 }
@@ -73,6 +85,7 @@ void main() {
     vec3 N;
     vec3 T_shade = T;
     float radial;
+    float ao_w = -1.0;  // the distance AO's weight where it is not smoothstep(radial)
     vec3 q = gs.offset; // position in the ply cross-section, ply half-widths
     float alpha = 1.0;  // covered fraction of the pixel (alpha-to-coverage)
     if (gs.kind < 0.5) {
@@ -98,7 +111,14 @@ void main() {
         // The texture's radial is over E; on a ribbon widened past the inner fibers (LOD) its
         // texels stand for fibers out to the ply's surface (yarn_common.glsl, core_v_span).
         radial = min(dr.b / core_v_span(gs.core_lambda), 1.0);
+        // Standing for the whole ply (λ < 1) the core shows the AO of the fibers a camera sees
+        // first of it (outer ones, mostly), not of the inner fibers its texture holds.
+        ao_w = mix(visible_ao_at(x_ply), smoothstep(0.0, 1.0, radial), k);
         q = normalize(N - dot(N, T) * T) * radial;
+        // A fiber is `across` texels wide in the texture; once the mip level read here averages
+        // that many texels (footprint 2^lod), a texel is no longer one fiber's normal.
+        float across = float(textureSize(core_normal_depth, 0).y) * yarn.fiber_radius / (yarn.ply_half_width * yarn.yarn_scale);
+        sub_pixel = smoothstep(0.5, 2.0, exp2(textureQueryLod(core_normal_depth, st).y) / max(across, 1e-3));
     } else {
         // A real fiber is a thin cylinder: its normal turns across the ribbon.
         N = normalize(S * v + W * sqrt(max(1.0 - v * v, 0.0)));
@@ -116,11 +136,16 @@ void main() {
     }
     if (gs.kind > 3.5) {
         q = N - dot(N, T) * T;
+        // A whole-yarn ribbon stands for sub-pixel fibers whose normals turn about each fiber,
+        // not about the yarn: the ribbon's own cylinder normal would light the part of it that
+        // neighbouring yarns leave visible (the side facing up and out at grazing views) as
+        // the side of one thick cylinder.
+        sub_pixel = 1.0;
     }
     vec3 color;
     if (env_light_count == 0) {
         vec3 L = normalize(light_direction);
-        float ao = ao_enabled ? distance_ao(radial, ao_min) : 1.0;
+        float ao = ao_enabled ? (ao_w >= 0.0 ? mix(ao_min, 1.0, ao_w) : distance_ao(radial, ao_min)) : 1.0;
         if (ao_enabled && gs.kind > 3.5) {
             // A whole-yarn ribbon: the AO of the fibers a camera sees of the yarn (coverage.rs).
             ao = mix(ao_min, 1.0, yarn_visible_ao);

@@ -68,12 +68,29 @@ uniform float ply_coverage[16];
 // smoothstep(radial) of distance_ao averaged over the fibers seen first across a yarn.
 uniform float yarn_visible_ao;
 
-float coverage_at(float x) {
+// smoothstep(radial) of distance_ao for the fiber seen first across one ply (same bins): what
+// a core that stands for all of its ply's fibers shows of their AO (src/coverage.rs).
+uniform float ply_visible_ao[16];
+
+// A 16-bin profile from the ply's center (x = 0) to its span (|x| = 1), linear between the
+// bins' centers, clamped at the center and `edge` past the last bin's center to |x| = 1.
+float profile_at(float p[16], float x, bool to_zero) {
     float f = clamp(abs(x), 0.0, 1.0) * 16.0 - 0.5;
     int i = int(floor(f));
     float w = f - float(i);
-    float a = ply_coverage[clamp(i, 0, 15)];
-    float b = ply_coverage[clamp(i + 1, 0, 15)];
+    float a = p[clamp(i, 0, 15)];
+    float b = p[clamp(i + 1, 0, 15)];
+    if (i >= 15) {
+        return to_zero ? mix(a, 0.0, w) : a;
+    }
+    return mix(a, b, w);
+}
+
+float coverage_at(float x) {
     // Past the last bin's center the coverage falls to 0 at the span's end.
-    return abs(x) >= 1.0 ? 0.0 : (i >= 15 ? mix(a, 0.0, w) : mix(a, b, w));
+    return abs(x) >= 1.0 ? 0.0 : profile_at(ply_coverage, x, true);
+}
+
+float visible_ao_at(float x) {
+    return profile_at(ply_visible_ao, x, false);
 }
