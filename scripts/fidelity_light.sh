@@ -3,8 +3,10 @@
 # 11): the nine straight yarns and the knit swatch of scripts/fidelity.sh, under the classic
 # light (directional + constant ambient) and under an environment (default builtin:studio),
 # real-time simple and --pbr, all with --shadows --self-shadows, against `fibra reference`
-# (Mitsuba 3, hair BSDF of the same FiberMaterial). Under the classic light the exact-geometry
-# reference (simple and --pbr shading) is measured too; it has no environment.
+# (Mitsuba 3, hair BSDF of the same FiberMaterial). The exact-geometry reference (simple
+# shading as `reference --exact` defaults, and --pbr with --shadows --self-shadows) is measured
+# under both lights (under the environment with its lights, their shadow maps, SH and ambient
+# table, as the real-time pass).
 # Prints a TSV: FLIP against the path tracer at --spp (default 64), and FLIP of a 16-spp path
 # trace against it (the Monte Carlo noise at 16 spp).
 #   scripts/fidelity_light.sh [--out DIR] [--spp N] [--size WxH] [--env SPEC]
@@ -45,12 +47,9 @@ for sc in cotton1 cotton2 polyester1 rayon1 rayon2 rayon3 rayon4 silk1 silk2 swa
         "$FIBRA" reference "${M[@]}" "${V[@]}" --spp 16 "${E[@]}" -o "$d/pt16_$light.png" 2> /dev/null
         "$FIBRA" render "${M[@]}" "${V[@]}" "${L[@]}" "${E[@]}" -o "$d/rt_$light.png" 2> /dev/null
         "$FIBRA" render "${M[@]}" "${V[@]}" "${L[@]}" --pbr "${E[@]}" -o "$d/rt_pbr_$light.png" 2> /dev/null
-        ex=- exp=-
-        if [ "$light" = classic ]; then
-            "$FIBRA" reference --exact "${M[@]}" "${V[@]}" -o "$d/exact.png" 2> /dev/null
-            "$FIBRA" reference --exact "${M[@]}" "${V[@]}" "${L[@]}" --pbr -o "$d/exact_pbr.png" 2> /dev/null
-            ex=$(c "$d/pt_$light.png" "$d/exact.png"); exp=$(c "$d/pt_$light.png" "$d/exact_pbr.png")
-        fi
+        "$FIBRA" reference --exact "${M[@]}" "${V[@]}" "${E[@]}" -o "$d/exact_$light.png" 2> /dev/null
+        "$FIBRA" reference --exact "${M[@]}" "${V[@]}" "${L[@]}" --pbr "${E[@]}" -o "$d/exact_pbr_$light.png" 2> /dev/null
+        ex=$(c "$d/pt_$light.png" "$d/exact_$light.png"); exp=$(c "$d/pt_$light.png" "$d/exact_pbr_$light.png")
         printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$sc" "$light" "$ts" "$(c "$d/pt_$light.png" "$d/pt16_$light.png")" \
             "$ex" "$exp" "$(c "$d/pt_$light.png" "$d/rt_$light.png")" "$(c "$d/pt_$light.png" "$d/rt_pbr_$light.png")"
     done

@@ -4,7 +4,7 @@
 //! How it works: the caller sweeps the fibers on the CPU (the same model functions and samples
 //! as `fibra_gen::generate`) into [`FiberLineBatch`]es: world-space polylines of
 //! [`FiberLineVertex`] (position, yarn-space z, unit tangent, fiber kind, ply, radial
-//! position in the ply, curve), joined into one `GL_LINE_STRIP` index list with primitive
+//! position in the ply, curve, offset from the yarn axis and the axis' tangent), joined into one `GL_LINE_STRIP` index list with primitive
 //! restart between polylines. [`FiberLines::draw`] streams each batch into one reused vertex
 //! and index buffer and draws it; `shaders/render/lines.vert.glsl` fills the `TeOut` block that
 //! the tessellation evaluation stage writes in the real-time pass, so
@@ -14,7 +14,12 @@
 //! Nothing is approximated: no core-fiber texture, no level of detail, no cap on fibers per
 //! patch, no culling. With shadows on, every fiber is drawn twice: first depth only into the
 //! light's shadow map ([`FiberLines::begin_shadow`]; every real fiber an occluder, where the
-//! real-time pass uses the ply cores), then shaded. What remains different
+//! real-time pass uses the ply cores), then shaded. Under an environment
+//! (`RenderSettings::environment`) the pass reads the yarn pass's environment uniforms
+//! ([`crate::yarn_renderer::set_env_uniforms`]), its ambient table
+//! ([`FiberLines::set_ambient_table`]) and, with shadows, one shadow-map layer per light, each
+//! batch drawn into every layer in the one depth-only sweep ([`FiberLines::draw_shadow`]).
+//! What remains different
 //! from the real-time pass is only the sampling along the yarn (the generator's `z_step`
 //! instead of the tessellator's screen-space segments) and what is inherent to rasterizing:
 //! ribbons thinner than a pixel rely on multisampling.
@@ -24,10 +29,12 @@
 //! draws overlap by one index so that no segment is lost at a split.
 
 use crate::camera::Camera;
+use crate::shadow::ShadowMapArray;
 use crate::shadow::{LightView, ShadowMap};
 use crate::yarn_block::YarnBlock;
 use crate::yarn_renderer::{
-    create_buffer, create_vertex_array, yarn_defines, yarn_sources, RenderSettings,
+    ambient_texture, create_buffer, create_vertex_array, set_env_uniforms, yarn_defines,
+    yarn_sources, AmbientImage, RenderSettings, AMBIENT_TABLE_UNIT, ENV_SHADOW_UNIT,
 };
 use crate::{GlError, Program, Stage};
 use fibra_model::cloth::Cloth;
@@ -45,7 +52,8 @@ pub const MAX_INDICES_PER_DRAW: usize = 1 << 16;
 /// are pulled in along the same direction; their self-shadow is nil either way).
 pub const OFFSET_RANGE: f32 = 4.0;
 
-/// Texture unit of the shadow map (units 0–2 hold the colours and the unused core images).
+/// Texture unit of the shadow map (units 0–2 hold the colours and the unused core images; the
+/// environment's shadow-map array and ambient table use the yarn pass's units).
 const SHADOW_UNIT: u32 = 5;
 
 /// Fiber kinds as the yarn pass numbers them (`TeOut.kind`).
@@ -53,7 +61,11 @@ pub const KIND_REGULAR: u8 = 1;
 pub const KIND_LOOP: u8 = 2;
 pub const KIND_HAIR: u8 = 3;
 
-/// One polyline vertex as uploaded: 40 bytes.
+/// The largest offset from the yarn axis a vertex carries, in ply half-widths (flyaway hairs
+/// beyond it keep their direction; the ambient table clamps to the yarn radius anyway).
+pub const YARN_OFFSET_RANGE: f32 = 16.0;
+
+/// One polyline vertex as uploaded: 56 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct FiberLineVertex {
@@ -71,13 +83,26 @@ pub struct FiberLineVertex {
     /// World offset from the ply center in ply half-widths, ÷ [`OFFSET_RANGE`], as signed
     /// normalized 16-bit integers; the fourth is 0.
     pub offset: [i16; 4],
+    /// World offset from the yarn axis in ply half-widths, ÷ [`YARN_OFFSET_RANGE`], as signed
+    /// normalized 16-bit integers; the fourth is 0 (the ambient table's position in the
+    /// yarn cross-section, `render/yarn_eval.glsl`'s `yarn_offset`).
+    pub yarn_offset: [i16; 4],
+    /// The yarn axis' world unit tangent as signed normalized 16-bit integers; the fourth is 0.
+    pub yarn_tangent: [i16; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<FiberLineVertex>() == 40);
+const _: () = assert!(std::mem::size_of::<FiberLineVertex>() == 56);
+
+/// A unit or shorter vector as signed normalized 16-bit integers (w = 0).
+fn snorm4(v: Vec3) -> [i16; 4] {
+    let snorm = |v: f32| (v.clamp(-1.0, 1.0) * 32767.0).round() as i16;
+    [snorm(v.x), snorm(v.y), snorm(v.z), 0]
+}
 
 impl FiberLineVertex {
     /// A vertex; `offset` is the world vector from the ply center in ply half-widths (its
-    /// length is the radial position the AO reads).
+    /// length is the radial position the AO reads). Its yarn frame is the fiber's own
+    /// (on the axis, along the fiber) until [`FiberLineVertex::with_yarn_frame`].
     pub fn new(
         position: Vec3,
         z: f32,
@@ -87,8 +112,7 @@ impl FiberLineVertex {
         offset: Vec3,
         curve: u32,
     ) -> FiberLineVertex {
-        let t = tangent.normalize_or_zero();
-        let snorm = |v: f32| (v.clamp(-1.0, 1.0) * 32767.0).round() as i16;
+        let t = snorm4(tangent.normalize_or_zero());
         let offset = if offset.is_finite() {
             offset
         } else {
@@ -99,10 +123,32 @@ impl FiberLineVertex {
         FiberLineVertex {
             position: position.to_array(),
             z,
-            tangent: [snorm(t.x), snorm(t.y), snorm(t.z), 0],
+            tangent: t,
             info: [kind, ply, (radial.clamp(0.0, 1.0) * 255.0).round() as u8, 0],
             curve: curve as f32,
-            offset: [snorm(o.x), snorm(o.y), snorm(o.z), 0],
+            offset: snorm4(o),
+            yarn_offset: [0; 4],
+            yarn_tangent: t,
+        }
+    }
+
+    /// The same vertex with its place in the yarn: `yarn_offset` the world vector from the
+    /// yarn axis in ply half-widths, `yarn_tangent` the axis' tangent (what the ambient table
+    /// reads under an environment).
+    pub fn with_yarn_frame(self, yarn_offset: Vec3, yarn_tangent: Vec3) -> FiberLineVertex {
+        let o = match yarn_offset.is_finite() {
+            true => yarn_offset.clamp_length_max(YARN_OFFSET_RANGE) / YARN_OFFSET_RANGE,
+            false => Vec3::ZERO,
+        };
+        let t = yarn_tangent.normalize_or_zero();
+        FiberLineVertex {
+            yarn_offset: snorm4(o),
+            yarn_tangent: if t == Vec3::ZERO {
+                self.tangent
+            } else {
+                snorm4(t)
+            },
+            ..self
         }
     }
 }
@@ -164,16 +210,44 @@ pub fn lines_program(gl: &Arc<glow::Context>) -> Result<Program, GlError> {
         (Stage::Geometry, "render/yarn.geom.glsl"),
         (Stage::Fragment, "render/yarn.frag.glsl"),
     ];
-    let defines = yarn_defines().float("LINES_OFFSET_RANGE", OFFSET_RANGE);
+    let defines = yarn_defines()
+        .float("LINES_OFFSET_RANGE", OFFSET_RANGE)
+        .float("LINES_YARN_OFFSET_RANGE", YARN_OFFSET_RANGE);
     Program::with_sources(gl, &yarn_sources(), &stages, &defines, None)
 }
 
-/// The light's view and shadow map of one frame, filled by the depth-only pass.
+/// The shadow maps of one frame, filled by the depth-only pass: the light's map, or under an
+/// environment one layer per environment light.
 pub struct FiberShadow {
-    pub light: LightView,
-    pub map: ShadowMap,
-    /// Depth bias in stored-depth units: a yarn radius, as in the real-time pass.
-    bias: f32,
+    /// One view per light (one for the classic light).
+    pub views: Vec<LightView>,
+    maps: ShadowMaps,
+    /// Depth bias in world units: a yarn radius, as in the real-time pass.
+    bias_world: f32,
+    resolution: u32,
+}
+
+enum ShadowMaps {
+    Light(ShadowMap),
+    Environment(ShadowMapArray),
+}
+
+impl FiberShadow {
+    /// Bind light `i`'s map (its layer) as the framebuffer.
+    fn bind(&self, gl: &glow::Context, i: usize) -> Result<(), GlError> {
+        match &self.maps {
+            // SAFETY: binding a framebuffer this shadow map owns.
+            ShadowMaps::Light(m) => unsafe { gl.bind_framebuffer(glow::FRAMEBUFFER, Some(m.fbo)) },
+            ShadowMaps::Environment(a) => a.bind_layer(i as u32)?,
+        }
+        Ok(())
+    }
+}
+
+/// The ambient table uploaded for the environment: its texture and yarn radius (yarn units).
+struct AmbientTexture {
+    texture: glow::Texture,
+    yarn_radius: f32,
 }
 
 /// GPU objects of the reference pass: the program, the streaming buffers, the yarn block and
@@ -188,6 +262,7 @@ pub struct FiberLines {
     block: YarnBlock,
     /// The cloth's bounding box (the shadow map encloses it).
     bounds: (Vec3, Vec3),
+    ambient: Option<AmbientTexture>,
 }
 
 /// sRGB8 texels of one colour per curve, cycling through `colors` (sRGB, 0..1).
@@ -203,14 +278,14 @@ fn palette(colors: &[[f32; 3]], curves: usize) -> Vec<u8> {
         .collect()
 }
 
-/// The vertex array of the 40-byte [`FiberLineVertex`] layout over `vbo`, indexed by `ebo`.
+/// The vertex array of the 56-byte [`FiberLineVertex`] layout over `vbo`, indexed by `ebo`.
 fn vertex_array(
     gl: &glow::Context,
     vbo: glow::Buffer,
     ebo: glow::Buffer,
 ) -> Result<glow::VertexArray, GlError> {
-    // SAFETY: object creation on the current context; the attribute offsets 0, 16, 24, 28, 32
-    // and the stride 40 are those of the `repr(C)` vertex (its size is asserted above).
+    // SAFETY: object creation on the current context; the attribute offsets 0, 16, 24, 28, 32,
+    // 40, 48 and the stride 56 are those of the `repr(C)` vertex (its size is asserted above).
     unsafe {
         let vao = create_vertex_array(gl)?;
         gl.bind_vertex_array(Some(vao));
@@ -221,10 +296,13 @@ fn vertex_array(
             (4, glow::UNSIGNED_BYTE, false, 24),
             (1, glow::FLOAT, false, 28),
             (4, glow::SHORT, true, 32),
+            (4, glow::SHORT, true, 40),
+            (4, glow::SHORT, true, 48),
         ];
+        let stride = std::mem::size_of::<FiberLineVertex>() as i32;
         for (location, (size, ty, normalized, offset)) in attributes.into_iter().enumerate() {
             gl.enable_vertex_attrib_array(location as u32);
-            gl.vertex_attrib_pointer_f32(location as u32, size, ty, normalized, 40, offset);
+            gl.vertex_attrib_pointer_f32(location as u32, size, ty, normalized, stride, offset);
         }
         gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(ebo));
         gl.bind_vertex_array(None);
@@ -282,6 +360,7 @@ impl FiberLines {
             buffers,
             block,
             bounds: crate::frame::cloth_bounds(cloth),
+            ambient: None,
         };
         // SAFETY: uploading the yarn block into the pass's own uniform buffer.
         unsafe {
@@ -306,16 +385,46 @@ impl FiberLines {
         self.set("pixels_per_unit_at_1", ppu)
     }
 
-    /// The shading uniforms the yarn pass sets (LOD, culling and the core texture do not apply).
+    /// Upload the cloth's ambient table (read under an environment, as in the yarn pass).
+    pub fn set_ambient_table(&mut self, t: AmbientImage) -> Result<(), GlError> {
+        let texture = ambient_texture(&self.gl, &t)?;
+        if let Some(old) = self.ambient.take() {
+            // SAFETY: deleting a texture this pass owns, on its context.
+            unsafe { self.gl.delete_texture(old.texture) };
+        }
+        self.ambient = Some(AmbientTexture {
+            texture,
+            yarn_radius: t.yarn_radius,
+        });
+        Ok(())
+    }
+
+    /// The shading uniforms the yarn pass sets (LOD, culling and the core texture do not
+    /// apply), the environment's when `s.environment` is on, and the textures they sample.
     fn set_shading(&self, s: &RenderSettings, shadow: Option<&FiberShadow>) -> Result<(), GlError> {
         let flag = |b: bool| b as i32;
         crate::yarn_renderer::set_shading_uniforms(&self.program, s)?;
         self.set("depth_only", 0)?;
-        self.set("shadows_enabled", flag(shadow.is_some()))?;
-        if let Some(sh) = shadow {
-            self.set("shadow_from_world", sh.light.shadow_from_world())?;
-            self.set("shadow_bias", sh.bias)?;
-            self.set("shadow_texel", 1.0 / sh.map.resolution as f32)?;
+        let light_map = shadow.and_then(|sh| match &sh.maps {
+            ShadowMaps::Light(m) => Some((sh, m)),
+            ShadowMaps::Environment(_) => None,
+        });
+        self.set("shadows_enabled", flag(light_map.is_some()))?;
+        if let Some((sh, m)) = light_map {
+            self.set("shadow_from_world", sh.views[0].shadow_from_world())?;
+            self.set("shadow_bias", sh.bias_world / sh.views[0].depth_range)?;
+            self.set("shadow_texel", 1.0 / m.resolution as f32)?;
+        }
+        let env_maps = shadow.and_then(|sh| match &sh.maps {
+            ShadowMaps::Environment(a) => Some((sh, a)),
+            ShadowMaps::Light(_) => None,
+        });
+        if let Some(env) = s.environment.as_ref() {
+            let (views, bias, res) = env_maps.map_or((&[][..], 0.0, 1), |(sh, _)| {
+                (&sh.views[..], sh.bias_world, sh.resolution)
+            });
+            let radius = self.ambient.as_ref().map(|a| a.yarn_radius);
+            set_env_uniforms(&self.program, env, views, bias, res, radius)?;
         }
         // Units 1 and 2 stay empty: the core texture is never sampled for real fibers.
         for (unit, name) in ["curve_colors", "core_normal_depth", "core_direction_radial"]
@@ -325,18 +434,26 @@ impl FiberLines {
             self.set(name, unit as i32)?;
         }
         self.set("shadow_map", SHADOW_UNIT as i32)?;
-        let depth = shadow.map(|sh| sh.map.depth);
-        // SAFETY: binding a texture this frame's shadow map owns (or none) on the current context.
+        let depth = light_map.map(|(_, m)| m.depth);
+        let env_depth = env_maps.map(|(_, a)| a.depth);
+        let table = self.ambient.as_ref().map(|a| a.texture);
+        // SAFETY: binding textures this frame's shadow maps and this pass own (or none) on the
+        // current context.
         unsafe {
             self.gl.active_texture(glow::TEXTURE0 + SHADOW_UNIT);
             self.gl.bind_texture(glow::TEXTURE_2D, depth);
+            self.gl.active_texture(glow::TEXTURE0 + ENV_SHADOW_UNIT);
+            self.gl.bind_texture(glow::TEXTURE_2D_ARRAY, env_depth);
+            self.gl.active_texture(glow::TEXTURE0 + AMBIENT_TABLE_UNIT);
+            self.gl.bind_texture(glow::TEXTURE_3D, table);
             self.gl.active_texture(glow::TEXTURE0);
         }
         Ok(())
     }
 
-    /// Bind the program and set the view and shading uniforms of a frame; `shadow` is the
-    /// light's map filled by [`FiberLines::begin_shadow`] and the batches drawn after it.
+    /// Bind the program and set the view and shading uniforms of a frame; `shadow` holds the
+    /// maps filled by [`FiberLines::begin_shadow`] and [`FiberLines::draw_shadow`], and the
+    /// batches drawn after it.
     pub fn begin(
         &self,
         camera: &Camera,
@@ -355,36 +472,78 @@ impl FiberLines {
         self.set_shading(s, shadow)
     }
 
-    /// Start the depth-only pass from the light (seen over the cloth's bounding sphere, as the
-    /// yarn pass does): binds and clears the new shadow map; draw every batch, then bind the
-    /// frame's target again and call [`FiberLines::begin`] with the returned map.
+    /// Start the depth-only pass: the new shadow maps, cleared, of the light, or under an
+    /// environment (`s.environment`) of each of its lights, seen over the cloth's bounding
+    /// sphere as the yarn pass sees them. Draw every batch with [`FiberLines::draw_shadow`],
+    /// then bind the frame's target again and call [`FiberLines::begin`] with the maps.
     pub fn begin_shadow(&self, s: &RenderSettings) -> Result<FiberShadow, GlError> {
         let res = s.shadow_resolution.clamp(64, 8192);
-        let map = ShadowMap::new(&self.gl, res)?;
+        let directions: Vec<Vec3> = match s.environment.as_ref() {
+            Some(env) => env
+                .lights
+                .iter()
+                .take(fibra_light::MAX_LIGHTS)
+                .map(|l| l.direction)
+                .collect(),
+            None => vec![s.light_direction],
+        };
+        let maps = match s.environment {
+            Some(_) => ShadowMaps::Environment(ShadowMapArray::new(
+                &self.gl,
+                res,
+                directions.len() as u32,
+            )?),
+            None => ShadowMaps::Light(ShadowMap::new(&self.gl, res)?),
+        };
         let (lo, hi) = self.bounds;
         let b = &self.block;
         let reach = 3.0 * (b.ply_radius + b.ply_half_width) * b.yarn_scale;
-        let light = LightView::new(
-            (lo + hi) * 0.5,
-            0.5 * (hi - lo).length() + reach,
-            s.light_direction,
-            res,
-        );
-        // SAFETY: binds and clears the map's own framebuffer on the current context.
-        unsafe {
-            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(map.fbo));
-            self.gl.viewport(0, 0, res as i32, res as i32);
-            self.gl.clear(glow::DEPTH_BUFFER_BIT);
+        let radius = 0.5 * (hi - lo).length() + reach;
+        let views = directions
+            .iter()
+            .map(|d| LightView::new((lo + hi) * 0.5, radius, *d, res))
+            .collect();
+        let sh = FiberShadow {
+            views,
+            maps,
+            bias_world: 2.0 * b.yarn_half_width * b.yarn_scale,
+            resolution: res,
+        };
+        for i in 0..sh.views.len() {
+            sh.bind(&self.gl, i)?;
+            // SAFETY: clears the map's own framebuffer (bound just above).
+            unsafe {
+                self.gl.viewport(0, 0, res as i32, res as i32);
+                self.gl.clear(glow::DEPTH_BUFFER_BIT);
+            }
         }
-        self.set_view(
-            light.clip_from_world,
-            light.camera_position,
-            light.pixels_per_unit_at_1,
-        )?;
-        self.set_shading(s, None)?;
+        let no_env = RenderSettings {
+            environment: None,
+            ..s.clone()
+        };
+        self.program.bind();
+        self.set_shading(&no_env, None)?;
         self.set("depth_only", 1)?;
-        let bias = 2.0 * b.yarn_half_width * b.yarn_scale / light.depth_range;
-        Ok(FiberShadow { light, map, bias })
+        Ok(sh)
+    }
+
+    /// Draw `batch`, depth only, into every map of `sh` (after [`FiberLines::begin_shadow`]).
+    pub fn draw_shadow(&self, sh: &FiberShadow, batch: &FiberLineBatch) -> Result<(), GlError> {
+        for (i, light) in sh.views.iter().enumerate() {
+            sh.bind(&self.gl, i)?;
+            // SAFETY: the map's framebuffer is bound; its viewport is the map.
+            unsafe {
+                self.gl
+                    .viewport(0, 0, sh.resolution as i32, sh.resolution as i32)
+            };
+            self.set_view(
+                light.clip_from_world,
+                light.camera_position,
+                light.pixels_per_unit_at_1,
+            )?;
+            self.draw(batch)?;
+        }
+        Ok(())
     }
 
     /// Upload `batch` and draw it into the bound framebuffer (after [`FiberLines::begin`]).
@@ -432,6 +591,9 @@ impl Drop for FiberLines {
                 self.gl.delete_buffer(b);
             }
             self.gl.delete_texture(self.colors);
+            if let Some(a) = &self.ambient {
+                self.gl.delete_texture(a.texture);
+            }
         }
     }
 }
@@ -486,6 +648,36 @@ mod tests {
         );
         let nan = FiberLineVertex::new(Vec3::ZERO, 0.0, Vec3::X, 1, 0, Vec3::NAN, 0);
         assert_eq!((nan.info[2], nan.offset), (0, [0; 4]));
+    }
+
+    #[test]
+    fn yarn_frame_packs_offset_and_axis_tangent() {
+        let p = v(0.0);
+        assert_eq!(
+            (p.yarn_offset, p.yarn_tangent),
+            ([0; 4], p.tangent),
+            "on the axis"
+        );
+        let q = p.with_yarn_frame(Vec3::new(0.0, 2.0, 0.0), Vec3::new(0.0, 0.0, 5.0));
+        let two = (2.0 / YARN_OFFSET_RANGE * 32767.0f32).round() as i16;
+        assert_eq!(q.yarn_offset, [0, two, 0, 0]);
+        assert_eq!(q.yarn_tangent, [0, 0, 32767, 0]);
+        assert_eq!(
+            (q.position, q.tangent, q.offset),
+            (p.position, p.tangent, p.offset)
+        );
+        let far = p.with_yarn_frame(Vec3::new(-100.0, 0.0, 0.0), Vec3::ZERO);
+        assert_eq!(
+            far.yarn_offset,
+            [-32767, 0, 0, 0],
+            "far hairs keep their direction"
+        );
+        assert_eq!(
+            far.yarn_tangent, p.tangent,
+            "no axis: the fiber's own tangent"
+        );
+        let nan = p.with_yarn_frame(Vec3::NAN, Vec3::X);
+        assert_eq!(nan.yarn_offset, [0; 4]);
     }
 
     #[test]

@@ -516,22 +516,10 @@ impl YarnRenderer {
 
     /// Upload the cloth's ambient table (used under an environment).
     pub fn set_ambient_table(&mut self, t: AmbientImage) -> Result<(), GlError> {
-        let n = (t.radial * t.azimuth * t.polar) as usize;
-        if n == 0 || t.rg8.len() != 2 * n || !t.yarn_radius.is_finite() || t.yarn_radius <= 0.0 {
-            return Err(GlError::InvalidArgument(format!(
-                "an ambient table of {}×{}×{} needs {} bytes and a positive yarn radius",
-                t.radial,
-                t.azimuth,
-                t.polar,
-                2 * n
-            )));
-        }
+        let tex = ambient_texture(&self.gl, &t)?;
         // SAFETY: replacing a texture this renderer owns, on its context.
-        unsafe {
-            let tex = texture_3d_rg8(&self.gl, t.radial, t.azimuth, t.polar, t.rg8)?;
-            self.gl.delete_texture(self.ambient_table);
-            self.ambient_table = tex;
-        }
+        unsafe { self.gl.delete_texture(self.ambient_table) };
+        self.ambient_table = tex;
         self.ambient_yarn_radius = Some(t.yarn_radius);
         Ok(())
     }
@@ -590,48 +578,14 @@ impl YarnRenderer {
         let Some(env) = s.environment.as_ref() else {
             return self.set("env_light_count", 0);
         };
-        let inv_pi = 1.0 / std::f32::consts::PI;
-        let n = env.lights.len().min(fibra_light::MAX_LIGHTS);
-        self.set("env_light_count", n.max(1) as i32)?;
-        for i in 0..n.max(1) {
-            // An environment that is all remainder still takes the environment path: one
-            // black light.
-            let (d, c) = env.lights.get(i).map_or((Vec3::Y, Vec3::ZERO), |l| {
-                (l.direction, l.irradiance * inv_pi)
-            });
-            self.set(
-                &format!("env_light_direction[{i}]"),
-                d.normalize_or(Vec3::Y),
-            )?;
-            self.set(&format!("env_light_color[{i}]"), c)?;
-            if let Some(v) = views.get(i) {
-                self.set(
-                    &format!("env_shadow_from_world[{i}]"),
-                    v.shadow_from_world(),
-                )?;
-                self.set(
-                    &format!("env_shadow_bias[{i}]"),
-                    2.0 * self.block.yarn_half_width * self.block.yarn_scale / v.depth_range,
-                )?;
-            }
-        }
-        if !views.is_empty() {
-            self.set("shadows_enabled", 1)?;
-            self.set(
-                "shadow_texel",
-                1.0 / s.shadow_resolution.clamp(64, 8192) as f32,
-            )?;
-        }
-        for (k, c) in env.remainder.coefficients.iter().enumerate() {
-            self.set(&format!("env_sh[{k}]"), *c * inv_pi)?;
-        }
-        self.set(
-            "ambient_table_enabled",
-            self.ambient_yarn_radius.is_some() as i32,
-        )?;
-        self.set(
-            "ambient_yarn_radius",
-            self.ambient_yarn_radius.unwrap_or(1.0),
+        let bias_world = 2.0 * self.block.yarn_half_width * self.block.yarn_scale;
+        set_env_uniforms(
+            &self.program,
+            env,
+            views,
+            bias_world,
+            s.shadow_resolution,
+            self.ambient_yarn_radius,
         )
     }
 
@@ -972,6 +926,85 @@ pub fn set_shading_uniforms(program: &Program, s: &RenderSettings) -> Result<(),
     set("pbr_multiple", s.pbr_multiple.into())?;
     set("pbr_multiple_env", s.pbr_multiple_env.into())?;
     set_fiber_uniforms(program, &s.fiber.shading())
+}
+
+/// The environment's uniforms (`shaders/render/environment.glsl`) that both the yarn pass and
+/// the exact-geometry pass ([`crate::fiber_lines`]) read: the lights (radiance = irradiance / π
+/// at normal incidence), their shadow views (`views`, empty without shadows; each layer's bias
+/// `bias_world` world units), the SH remainder (/ π) and whether an ambient table of yarn radius
+/// `ambient_yarn_radius` (yarn units) is bound. Set after [`set_shading_uniforms`], which
+/// leaves `env_light_count` at 0.
+pub fn set_env_uniforms(
+    program: &Program,
+    env: &fibra_light::LightSplit,
+    views: &[LightView],
+    bias_world: f32,
+    shadow_resolution: u32,
+    ambient_yarn_radius: Option<f32>,
+) -> Result<(), GlError> {
+    let set = |name: &str, v: crate::UniformValue| program.set_uniform_if_used(name, v);
+    let inv_pi = 1.0 / std::f32::consts::PI;
+    let n = env.lights.len().min(fibra_light::MAX_LIGHTS);
+    set("env_light_count", (n.max(1) as i32).into())?;
+    for i in 0..n.max(1) {
+        // An environment that is all remainder still takes the environment path: one
+        // black light.
+        let (d, c) = env.lights.get(i).map_or((Vec3::Y, Vec3::ZERO), |l| {
+            (l.direction, l.irradiance * inv_pi)
+        });
+        set(
+            &format!("env_light_direction[{i}]"),
+            d.normalize_or(Vec3::Y).into(),
+        )?;
+        set(&format!("env_light_color[{i}]"), c.into())?;
+        if let Some(v) = views.get(i) {
+            set(
+                &format!("env_shadow_from_world[{i}]"),
+                v.shadow_from_world().into(),
+            )?;
+            set(
+                &format!("env_shadow_bias[{i}]"),
+                (bias_world / v.depth_range).into(),
+            )?;
+        }
+    }
+    if !views.is_empty() {
+        set("shadows_enabled", 1.into())?;
+        set(
+            "shadow_texel",
+            (1.0 / shadow_resolution.clamp(64, 8192) as f32).into(),
+        )?;
+    }
+    for (k, c) in env.remainder.coefficients.iter().enumerate() {
+        set(&format!("env_sh[{k}]"), (*c * inv_pi).into())?;
+    }
+    set(
+        "ambient_table_enabled",
+        (ambient_yarn_radius.is_some() as i32).into(),
+    )?;
+    set(
+        "ambient_yarn_radius",
+        ambient_yarn_radius.unwrap_or(1.0).into(),
+    )
+}
+
+/// The ambient table `t` as an RG8 3D texture, or a one-line error for a table whose size does
+/// not match its texels or whose yarn radius is not positive.
+pub(crate) fn ambient_texture(
+    gl: &glow::Context,
+    t: &AmbientImage,
+) -> Result<glow::Texture, GlError> {
+    let n = (t.radial * t.azimuth * t.polar) as usize;
+    if n == 0 || t.rg8.len() != 2 * n || !t.yarn_radius.is_finite() || t.yarn_radius <= 0.0 {
+        return Err(GlError::InvalidArgument(format!(
+            "an ambient table of {}×{}×{} needs {} bytes and a positive yarn radius",
+            t.radial,
+            t.azimuth,
+            t.polar,
+            2 * n
+        )));
+    }
+    texture_3d_rg8(gl, t.radial, t.azimuth, t.polar, t.rg8)
 }
 
 /// The fiber material's uniforms (`shaders/render/shading.glsl`, `chiang_fiber`).

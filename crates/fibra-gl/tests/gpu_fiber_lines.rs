@@ -39,6 +39,12 @@ fn all_real_cloth() -> Cloth {
 /// Every generated polyline as one strip (no flyaways: one per fiber, vertex k at sample k),
 /// tangents by central differences, offsets from the ply center by the yarn model.
 fn batch_of(cloth: &Cloth) -> FiberLineBatch {
+    batch_framed(cloth, true)
+}
+
+/// Like [`batch_of`]; without `yarn_frame` every vertex claims to lie on the yarn axis (what
+/// the exact pass knew before it had an environment).
+fn batch_framed(cloth: &Cloth, yarn_frame: bool) -> FiberLineBatch {
     let mut batch = FiberLineBatch::default();
     let t = &cloth.table;
     let per_curve = t.ply_count * t.fibers_per_ply;
@@ -59,8 +65,9 @@ fn batch_of(cloth: &Cloth) -> FiberLineBatch {
                 let tangent = p[(i + 1).min(p.len() - 1)] - p[i.saturating_sub(1)];
                 let q = fiber_point_in_yarn(&cloth.consts, f, row, s.z[i]);
                 let d = q.p - ply_center_in_yarn(&cloth.consts, ply, s.z[i]);
-                let offset = (d.x * s.normal[i] + d.y * s.binormal[i]) / half;
-                FiberLineVertex::new(
+                let (nn, bb) = (s.normal[i], s.binormal[i]);
+                let offset = (d.x * nn + d.y * bb) / half;
+                let v = FiberLineVertex::new(
                     p[i],
                     s.z[i],
                     tangent,
@@ -68,7 +75,11 @@ fn batch_of(cloth: &Cloth) -> FiberLineBatch {
                     ply as u8,
                     offset,
                     curve,
-                )
+                );
+                match yarn_frame {
+                    true => v.with_yarn_frame((q.p.x * nn + q.p.y * bb) / half, nn.cross(bb)),
+                    false => v,
+                }
             })
             .collect();
         batch.push_strip(&strip);
@@ -276,7 +287,7 @@ fn every_fiber_casts_into_the_shadow_map() {
                 ..s.clone()
             })
             .unwrap();
-        lines.draw(&batch).unwrap();
+        lines.draw_shadow(&sh, &batch).unwrap();
         // SAFETY: restoring the frame's framebuffer and viewport.
         unsafe {
             let fb = std::num::NonZeroU32::new(fbo as u32).map(glow::NativeFramebuffer);
@@ -297,4 +308,235 @@ fn every_fiber_casts_into_the_shadow_map() {
     println!("darkening: left half {}, right half {}", drop[0], drop[1]);
     assert!(coverage(&shadowed) > 0.05);
     assert!(drop[0] > 2000 && drop[0] > 10 * drop[1], "{drop:?}");
+}
+
+/// FLIP (LDR, 67 ppd) of `test` against `reference`, both `SIZE`² RGBA8, averaged over the
+/// foreground (pixels that are not the background in either image).
+fn flip(reference: &[u8], test: &[u8]) -> f64 {
+    let img =
+        |px: &[u8]| fibra_flip::SrgbImage::from_rgba8(SIZE as usize, SIZE as usize, px).unwrap();
+    let map = fibra_flip::flip(&img(reference), &img(test), fibra_flip::DEFAULT_PPD).unwrap();
+    let bg = &reference[..3];
+    let (mut sum, mut n) = (0.0f64, 0usize);
+    for (i, v) in map.values.iter().enumerate() {
+        if reference[4 * i..4 * i + 3] != *bg || test[4 * i..4 * i + 3] != *bg {
+            sum += f64::from(*v);
+            n += 1;
+        }
+    }
+    sum / n.max(1) as f64
+}
+
+/// The ambient table of `cloth`'s yarn type as both passes upload it.
+fn ambient_of(cloth: &Cloth) -> fibra_gen::AmbientTable {
+    fibra_gen::compute_ambient_table(&cloth.params, &cloth.table, cloth.seed, &Default::default())
+}
+
+fn ambient_image<'a>(
+    t: &fibra_gen::AmbientTable,
+    rg8: &'a [u8],
+) -> fibra_gl::yarn_renderer::AmbientImage<'a> {
+    fibra_gl::yarn_renderer::AmbientImage {
+        radial: t.radial_bins,
+        azimuth: t.azimuth_bins,
+        polar: t.polar_bins,
+        yarn_radius: t.yarn_radius,
+        rg8,
+    }
+}
+
+#[test]
+fn the_environment_lights_the_exact_pass_as_it_lights_the_yarn_pass() {
+    let Some(ctx) = fibra_headless::require_gpu_for_tests() else {
+        return;
+    };
+    let gl = ctx.gl_arc();
+    let cloth = all_real_cloth();
+    let colors = [[0.8, 0.45, 0.25]];
+    let env = fibra_light::Environment::from_spec("builtin:studio").unwrap();
+    let split = fibra_light::split(&env, 4, fibra_light::world_from_env(1));
+    let classic = RenderSettings {
+        show_core: false,
+        lod: false,
+        cull: false,
+        pbr: true,
+        self_shadows: true,
+        ..Default::default()
+    };
+    let lit = RenderSettings {
+        environment: Some(split),
+        ..classic.clone()
+    };
+    let cam = camera();
+    let (nd, dr) = (
+        [128u8, 128, 128, 255].repeat(32),
+        [128u8, 255, 200, 255].repeat(32),
+    );
+    let core = CoreImages {
+        width: 8,
+        height: 4,
+        normal_depth_coverage: &nd,
+        direction_radial: &dr,
+    };
+    let table = ambient_of(&cloth);
+    let rg8 = table.rg8();
+    let mut yarn =
+        YarnRenderer::new(&gl, &cloth, core, &colors, yarn_program(&gl, None).unwrap()).unwrap();
+    yarn.set_ambient_table(ambient_image(&table, &rg8)).unwrap();
+    let mut lines = FiberLines::new(&gl, &cloth, &colors, lines_program(&gl).unwrap()).unwrap();
+    lines
+        .set_ambient_table(ambient_image(&table, &rg8))
+        .unwrap();
+    let realtime = render(&gl, || yarn.draw(&cam, SIZE, SIZE, &lit).unwrap());
+    let realtime_classic = render(&gl, || yarn.draw(&cam, SIZE, SIZE, &classic).unwrap());
+    let exact_with = |s: &RenderSettings, batch: &FiberLineBatch| {
+        render(&gl, || {
+            lines.begin(&cam, SIZE, SIZE, s, None).unwrap();
+            lines.draw(batch).unwrap();
+        })
+    };
+    let batch = batch_of(&cloth);
+    let exact = exact_with(&lit, &batch);
+    let on_axis = exact_with(&lit, &batch_framed(&cloth, false));
+    let exact_classic = exact_with(&classic, &batch);
+    if let Some(dir) = std::env::var_os("FIBRA_DUMP") {
+        let dir = std::path::Path::new(&dir);
+        fibra_gl::write_png(&dir.join("env_realtime.png"), SIZE, SIZE, &realtime).unwrap();
+        fibra_gl::write_png(&dir.join("env_exact.png"), SIZE, SIZE, &exact).unwrap();
+        fibra_gl::write_png(&dir.join("env_on_axis.png"), SIZE, SIZE, &on_axis).unwrap();
+    }
+    let (same, same_classic, axis, light) = (
+        flip(&realtime, &exact),
+        flip(&realtime_classic, &exact_classic),
+        flip(&realtime, &on_axis),
+        flip(&exact_classic, &exact),
+    );
+    let diff = fibra_gl::mean_abs_diff(&realtime, &exact);
+    println!(
+        "foreground FLIP: real-time vs exact under the studio {same:.4} (mean |Δ| {diff:.2} of \
+         255), under the classic light {same_classic:.4}; exact with every fiber on the axis \
+         {axis:.4}; exact classic vs studio {light:.4}"
+    );
+    // The same fibers, lights, SH and ambient table: the two passes draw the same picture, up
+    // to what the sampling along the yarn leaves under the classic light too; four lights
+    // give four sets of glints where it shows (measured 0.070 against 0.048 classic; with the
+    // ambient table and self-shadows off it stays at 0.076, so it is not the yarn frame).
+    assert!(
+        same < 0.1 && same < 1.6 * same_classic && diff < 1.5,
+        "FLIP {same} (classic pair {same_classic}), mean |Δ| {diff}"
+    );
+    // The environment is on in the exact pass: it is not the classic light.
+    assert!(light > 3.0 * same, "classic vs environment: FLIP {light}");
+    // The yarn frame reaches the ambient table: fibers put on the axis (the most occluded
+    // place in the table) come out unlike the real-time pass.
+    assert!(axis > 1.3 * same, "on the axis: FLIP {axis} against {same}");
+}
+
+#[test]
+fn one_environment_light_casts_every_fibers_shadow() {
+    let Some(ctx) = fibra_headless::require_gpu_for_tests() else {
+        return;
+    };
+    let gl = ctx.gl_arc();
+    // The scene of `every_fiber_casts_into_the_shadow_map`, lit by an environment of one light
+    // (the slanted one) and no remainder.
+    let a: Vec<[f32; 3]> = (0..5).map(|i| [i as f32 * 0.25 - 0.5, 0.0, 0.0]).collect();
+    let b: Vec<[f32; 3]> = (0..5).map(|i| [0.0, i as f32 * 0.25 - 0.5, 0.3]).collect();
+    let mut p = preset("rayon4").unwrap();
+    p.flyaways = false;
+    let opts = ClothOptions {
+        yarn_radius: Some(0.08),
+        ..Default::default()
+    };
+    let cloth = Cloth::new(&[(false, &a[..]), (false, &b[..])], p, &opts).unwrap();
+    let mut lines =
+        FiberLines::new(&gl, &cloth, &[[0.8, 0.8, 0.8]], lines_program(&gl).unwrap()).unwrap();
+    let table = ambient_of(&cloth);
+    let rg8 = table.rg8();
+    lines
+        .set_ambient_table(ambient_image(&table, &rg8))
+        .unwrap();
+    let batch = batch_of(&cloth);
+    let cam = Camera::frame(
+        Vec3::new(-0.6, -0.6, -0.1),
+        Vec3::new(0.6, 0.6, 0.4),
+        1,
+        &Default::default(),
+    );
+    let one = fibra_light::LightSplit {
+        lights: vec![fibra_light::DirectionalLight {
+            direction: Vec3::new(1.0, 0.0, 1.0).normalize(),
+            irradiance: Vec3::splat(2.5),
+        }],
+        remainder: Default::default(),
+        floor_luminance: 0.0,
+    };
+    let s = RenderSettings {
+        environment: Some(one),
+        // The classic light points elsewhere: only the environment's light may shadow.
+        light_direction: Vec3::new(-1.0, 0.0, 1.0).normalize(),
+        ..Default::default()
+    };
+    let lit = render(&gl, || {
+        lines.begin(&cam, SIZE, SIZE, &s, None).unwrap();
+        lines.draw(&batch).unwrap();
+    });
+    let shadowed_by = |s: &RenderSettings| {
+        render(&gl, || {
+            // SAFETY: a state query on the current context: the frame's framebuffer.
+            let fbo = unsafe { gl.get_parameter_i32(glow::DRAW_FRAMEBUFFER_BINDING) };
+            let sh = lines.begin_shadow(s).unwrap();
+            lines.draw_shadow(&sh, &batch).unwrap();
+            // SAFETY: restoring the frame's framebuffer and viewport.
+            unsafe {
+                let fb = std::num::NonZeroU32::new(fbo as u32).map(glow::NativeFramebuffer);
+                gl.bind_framebuffer(glow::FRAMEBUFFER, fb);
+                gl.viewport(0, 0, SIZE as i32, SIZE as i32);
+            }
+            lines.begin(&cam, SIZE, SIZE, s, Some(&sh)).unwrap();
+            lines.draw(&batch).unwrap();
+        })
+    };
+    let shadows = RenderSettings {
+        shadows: true,
+        ..s.clone()
+    };
+    let shadowed = shadowed_by(&shadows);
+    let mut drop = [0i64; 2];
+    for (i, (p, q)) in lit.chunks(4).zip(shadowed.chunks(4)).enumerate() {
+        let d: i64 = (0..3).map(|k| p[k] as i64 - q[k] as i64).sum();
+        assert!(d >= 0, "a pixel got brighter with shadows");
+        drop[usize::from(i % SIZE as usize >= SIZE as usize / 2)] += d;
+    }
+    println!(
+        "darkening by the environment light's map: left half {}, right half {}",
+        drop[0], drop[1]
+    );
+    assert!(coverage(&shadowed) > 0.05);
+    // The upper yarn's shadow falls away from the light (world −x, the left half).
+    assert!(drop[0] > 2000 && drop[0] > 10 * drop[1], "{drop:?}");
+    // Turned to the other side, the shadow moves to the other half.
+    let mut mirrored = shadows.clone();
+    if let Some(e) = mirrored.environment.as_mut() {
+        e.lights[0].direction = Vec3::new(-1.0, 0.0, 1.0).normalize();
+    }
+    let lit_m = render(&gl, || {
+        let no_shadow = RenderSettings {
+            shadows: false,
+            ..mirrored.clone()
+        };
+        lines.begin(&cam, SIZE, SIZE, &no_shadow, None).unwrap();
+        lines.draw(&batch).unwrap();
+    });
+    let shadowed_m = shadowed_by(&mirrored);
+    let mut drop_m = [0i64; 2];
+    for (i, (p, q)) in lit_m.chunks(4).zip(shadowed_m.chunks(4)).enumerate() {
+        let d: i64 = (0..3).map(|k| p[k] as i64 - q[k] as i64).sum();
+        drop_m[usize::from(i % SIZE as usize >= SIZE as usize / 2)] += d;
+    }
+    println!(
+        "mirrored light: left half {}, right half {}",
+        drop_m[0], drop_m[1]
+    );
+    assert!(drop_m[1] > 2000 && drop_m[1] > 10 * drop_m[0], "{drop_m:?}");
 }

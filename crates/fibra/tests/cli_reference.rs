@@ -267,6 +267,23 @@ fn scene_only_needs_no_mitsuba_and_a_missing_mitsuba_says_how_to_install_it() {
     assert!(std::fs::metadata(d.join("scene.txt")).unwrap().len() > 1000);
 }
 
+/// A coil of yarn about +Y (`coil.txt`; its right half faces +X, its left half −X) and one
+/// colour (`one.txt`) in `d`.
+fn write_coil(d: &Path) {
+    let mut coil = String::from("type catmull-rom\nup y\n");
+    for i in 0..=80 {
+        let t = std::f64::consts::TAU * f64::from(i) / 16.0;
+        let (x, y, z) = (
+            0.5 * t.cos(),
+            -0.6 + 1.2 * f64::from(i) / 80.0,
+            0.5 * t.sin(),
+        );
+        coil.push_str(&format!("{x:.4} {y:.4} {z:.4}\n"));
+    }
+    std::fs::write(d.join("coil.txt"), coil).unwrap();
+    std::fs::write(d.join("one.txt"), "0.78 0.33 0.18\n").unwrap();
+}
+
 /// How far right of the silhouette's centre the brightness lies, pixels: the luminance-weighted
 /// mean x of the foreground less its plain mean x.
 fn lit_side_shift(path: &Path) -> f64 {
@@ -294,19 +311,7 @@ fn the_path_tracer_is_lit_by_the_same_turned_environment() {
     }
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    // A coil of yarn about +Y: its right half faces +X, its left half −X.
-    let mut coil = String::from("type catmull-rom\nup y\n");
-    for i in 0..=80 {
-        let t = std::f64::consts::TAU * f64::from(i) / 16.0;
-        let (x, y, z) = (
-            0.5 * t.cos(),
-            -0.6 + 1.2 * f64::from(i) / 80.0,
-            0.5 * t.sin(),
-        );
-        coil.push_str(&format!("{x:.4} {y:.4} {z:.4}\n"));
-    }
-    std::fs::write(d.join("coil.txt"), coil).unwrap();
-    std::fs::write(d.join("one.txt"), "0.78 0.33 0.18\n").unwrap();
+    write_coil(d);
     let view = [
         "coil.txt",
         "--width",
@@ -375,17 +380,94 @@ fn the_path_tracer_is_lit_by_the_same_turned_environment() {
         "{xml}"
     );
     assert!(!xml.contains("directional") && d.join("s.env.exr").is_file());
-    // The exact reference has no environment: asking for one is a one-line error.
-    let mut a = vec!["reference", "--exact"];
-    a.extend(view);
-    a.extend(["0", "-o", "x.png"]);
-    let out = run_in(d, &a);
-    let err = texts(&out).1;
-    assert!(
-        !out.status.success() && err.trim().lines().count() == 1 && err.contains("--env"),
-        "{err}"
+}
+
+#[test]
+fn the_exact_reference_is_lit_by_the_same_turned_environment() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_coil(d);
+    let view = [
+        "coil.txt",
+        "--width",
+        "96",
+        "--height",
+        "72",
+        "--msaa",
+        "4",
+        "--colors",
+        "one.txt",
+        "--yarn-radius",
+        "0.06",
+        "--pbr",
+        "--shadows",
+        "--self-shadows",
+        "--env",
+        "builtin:studio",
+        "--env-lights",
+        "4",
+    ];
+    let exact = |extra: &[&str], out: &str| {
+        let mut a = vec!["reference", "--exact"];
+        a.extend(view);
+        a.extend(extra);
+        a.extend(["-o", out]);
+        ok_in(d, &a);
+    };
+    // The studio's key light from the right front (0°), then the left front (270°): the lit
+    // side moves left, as it does in the path tracer and the real-time pass.
+    exact(&["--env-rotate", "0"], "ex_0.png");
+    exact(&["--env-rotate", "270"], "ex_270.png");
+    let (s0, s270) = (
+        lit_side_shift(&d.join("ex_0.png")),
+        lit_side_shift(&d.join("ex_270.png")),
     );
-    assert!(!d.join("x.png").exists());
+    println!("exact --env-rotate: lit side {s0:+.2} px at 0°, {s270:+.2} px at 270°");
+    assert!(
+        s270 < s0 - 1.0,
+        "the key turned left moves the light left: {s0} → {s270}"
+    );
+    // It is not the classic light, and the real-time pass of the same view is close to it.
+    let mut classic = vec!["reference", "--exact"];
+    classic.extend(&view[..view.len() - 4]);
+    classic.extend(["-o", "ex_classic.png"]);
+    ok_in(d, &classic);
+    let mut rt = vec!["render"];
+    rt.extend(view);
+    rt.extend(["--env-rotate", "0", "-o", "rt_0.png"]);
+    ok_in(d, &rt);
+    let (to_classic, to_rt) = (
+        flip(d, "ex_0.png", "ex_classic.png"),
+        flip(d, "ex_0.png", "rt_0.png"),
+    );
+    println!("FLIP exact studio vs exact classic {to_classic:.4}, vs real-time studio {to_rt:.4}");
+    assert!(to_rt < to_classic, "{to_rt} vs {to_classic}");
+    // --env-scale reaches it, and the linear radiance goes to an EXR.
+    exact(&[], "ex_1.exr");
+    exact(&["--env-scale", "2"], "ex_2.exr");
+    exact(&["--env-scale", "3"], "ex_3.exr");
+    // The radiance summed over the image: the background is not scaled, the cloth is, so each
+    // step of the scale adds the same.
+    let sum = |f: &str| {
+        let img = exr::prelude::read_first_rgba_layer_from_file(
+            d.join(f),
+            |size, _| vec![[0f32; 3]; size.area()],
+            |px: &mut Vec<[f32; 3]>, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+                px[pos.y() * 96 + pos.x()] = [r, g, b];
+            },
+        )
+        .unwrap();
+        let px = img.layer_data.channel_data.pixels;
+        px.iter()
+            .map(|p| p.iter().map(|&c| f64::from(c)).sum::<f64>())
+            .sum::<f64>()
+    };
+    let (m1, m2, m3) = (sum("ex_1.exr"), sum("ex_2.exr"), sum("ex_3.exr"));
+    println!("EXR radiance sums: scale 1 {m1:.1}, 2 {m2:.1}, 3 {m3:.1}");
+    assert!(
+        m2 - m1 > 50.0 && ((m3 - m2) / (m2 - m1) - 1.0).abs() < 0.05,
+        "{m1} → {m2} → {m3}"
+    );
 }
 
 #[test]

@@ -9,6 +9,8 @@ layout(location = 1) in vec4 tangent;    // world tangent (snorm16), w unused
 layout(location = 2) in vec4 info;       // kind (1 regular, 2 loop, 3 hair), ply, radial × 255, 0
 layout(location = 3) in float curve;
 layout(location = 4) in vec4 offset_in;  // from the ply center, world, ÷ LINES_OFFSET_RANGE (snorm16)
+layout(location = 5) in vec4 yarn_offset_in; // from the yarn axis, world, ply half-widths ÷ LINES_YARN_OFFSET_RANGE
+layout(location = 6) in vec4 yarn_tangent_in; // the yarn axis' world tangent (snorm16)
 
 out TeOut {
 #include "render/te_out.glsl"
@@ -30,8 +32,10 @@ void main() {
     te.patch_id = 0.0;
     // Where the fiber lies in its ply's cross-section, world, in ply half-widths (self-shadows).
     te.offset = offset_in.xyz * LINES_OFFSET_RANGE;
-    // The exact pass has no environment lighting: no yarn frame needed.
-    te.yarn_offset = vec3(0.0);
-    te.yarn_tangent = te.tangent;
+    // Where the fiber lies relative to the yarn axis, world directions, yarn units, and the
+    // axis' tangent (the ambient table under an environment), as render/yarn_eval.glsl sets
+    // them for a real fiber.
+    te.yarn_offset = yarn_offset_in.xyz * (LINES_YARN_OFFSET_RANGE * yarn.ply_half_width);
+    te.yarn_tangent = normalize(yarn_tangent_in.xyz);
     gl_Position = clip_from_world * vec4(position_z.xyz, 1.0);
 }

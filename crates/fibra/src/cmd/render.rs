@@ -383,8 +383,11 @@ pub fn cloth_of(
 }
 
 /// The fiber-level ambient table of `cloth`'s yarn type (computed once per type and seed,
-/// cached), uploaded to `renderer`.
-pub fn upload_ambient_table(renderer: &mut YarnRenderer, cloth: &Cloth) -> Result<()> {
+/// cached), handed to `upload` (the yarn pass's or the exact pass's `set_ambient_table`).
+pub fn with_ambient_image(
+    cloth: &Cloth,
+    upload: impl FnOnce(fibra_gl::yarn_renderer::AmbientImage) -> Result<(), GlError>,
+) -> Result<()> {
     let t = fibra_gen::cached_ambient_table(
         &cloth.params,
         cloth.seed,
@@ -392,7 +395,7 @@ pub fn upload_ambient_table(renderer: &mut YarnRenderer, cloth: &Cloth) -> Resul
         &fibra_gen::AmbientTableOptions::default(),
     );
     let rg8 = t.rg8();
-    renderer.set_ambient_table(fibra_gl::yarn_renderer::AmbientImage {
+    upload(fibra_gl::yarn_renderer::AmbientImage {
         radial: t.radial_bins,
         azimuth: t.azimuth_bins,
         polar: t.polar_bins,
@@ -400,6 +403,11 @@ pub fn upload_ambient_table(renderer: &mut YarnRenderer, cloth: &Cloth) -> Resul
         rg8: &rg8,
     })?;
     Ok(())
+}
+
+/// The fiber-level ambient table of `cloth`'s yarn type, uploaded to `renderer`.
+pub fn upload_ambient_table(renderer: &mut YarnRenderer, cloth: &Cloth) -> Result<()> {
+    with_ambient_image(cloth, |img| renderer.set_ambient_table(img))
 }
 
 /// What a render measured.

@@ -7,7 +7,9 @@
 //! (a test checks it). What `generate`'s sink does not carry is added per vertex: the period
 //! kind (regular, loop, hair), the ply, the offset from the ply center in ply half-widths
 //! (world; its length is the radial position the yarn pass's AO reads, its direction what its
-//! self-shadows read) and a tangent by central differences of the polyline itself.
+//! self-shadows read), the offset from the yarn axis and the axis' tangent (where the ambient
+//! table reads under an environment; `render/yarn_eval.glsl` sets the same for a real fiber)
+//! and a tangent by central differences of the polyline itself.
 
 use anyhow::Result;
 use fibra_gen::CurveSamples;
@@ -31,6 +33,8 @@ struct Point {
     z: f32,
     kind: u8,
     offset: Vec3,
+    yarn_offset: Vec3,
+    yarn_tangent: Vec3,
 }
 
 /// Move `points` into `batch` as one strip (tangents by central differences); fewer than two
@@ -49,6 +53,7 @@ fn flush(
                 let t = points[(i + 1).min(n - 1)].world - points[i.saturating_sub(1)].world;
                 let p = &points[i];
                 FiberLineVertex::new(p.world, p.z, t, p.kind, ply, p.offset, curve)
+                    .with_yarn_frame(p.yarn_offset, p.yarn_tangent)
             })
             .collect();
         batch.push_strip(&strip);
@@ -88,11 +93,15 @@ pub fn sweep(
                     let world = s.position[k]
                         + cloth.yarn_scale * (q.p.x * s.normal[k] + q.p.y * s.binormal[k]);
                     let d = q.p - ply_center_in_yarn(&cloth.consts, ply, s.z[k]);
+                    let (n, b) = (s.normal[k], s.binormal[k]);
                     points.push(Point {
                         world,
                         z: s.z[k],
                         kind: 1 + q.kind as u8,
-                        offset: (d.x * s.normal[k] + d.y * s.binormal[k]) / half,
+                        offset: (d.x * n + d.y * b) / half,
+                        // The frame is (N, B, T = N × B): B = T × N (fibra-model yarn_curve).
+                        yarn_offset: (q.p.x * n + q.p.y * b) / half,
+                        yarn_tangent: n.cross(b),
                     });
                 }
                 flush(&mut points, ply as u8, curve as u32, &mut batch, &mut st);
@@ -112,7 +121,7 @@ pub fn sweep(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fibra_gl::fiber_lines::RESTART;
+    use fibra_gl::fiber_lines::{RESTART, YARN_OFFSET_RANGE};
     use fibra_model::cloth::ClothOptions;
     use fibra_model::presets::preset;
 
@@ -189,6 +198,22 @@ mod tests {
                 .collect();
             let inside = regular.iter().filter(|&&r| r < 255).count();
             assert!(inside as f64 > 0.9 * regular.len() as f64);
+            // The yarn frame: the offset from the axis lies across the axis, within a few ply
+            // half-widths for regular fibers, and the axis runs about along the fiber.
+            let unit = |c: [i16; 4]| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32) / 32767.0;
+            let mut across = 0;
+            for v in b.vertices.iter().filter(|v| v.info[0] == 1) {
+                let (o, ty) = (
+                    unit(v.yarn_offset) * YARN_OFFSET_RANGE,
+                    unit(v.yarn_tangent),
+                );
+                assert!((ty.length() - 1.0).abs() < 1e-3);
+                assert!(o.dot(ty).abs() < 1e-3 * YARN_OFFSET_RANGE, "{o} · {ty}");
+                assert!(o.length() < 4.0, "{o}");
+                assert!(unit(v.tangent).dot(ty) > 0.5);
+                across += usize::from(o.length() > 0.2);
+            }
+            assert!(across > 0, "fibers lie off the axis");
             Ok(())
         })
         .unwrap();

@@ -66,9 +66,6 @@ pub fn camera_of(up: u8, cloth: &Cloth, view: &ViewArgs) -> Camera {
 
 fn check_output(a: &Args) -> Result<()> {
     a.view.validate()?;
-    if a.exact && a.view.light_env.env.is_some() {
-        bail!("--env is for the path tracer: the exact reference has the classic light only (drop --env or --exact)");
-    }
     a.hdr.validate(&a.output)?;
     if a.hdr.wants_float(&a.output) && !a.exact {
         bail!("EXR output, --tonemap and --exposure need --exact (the path tracer writes a PNG)");
@@ -98,11 +95,11 @@ pub fn run(a: Args) -> Result<()> {
             let read = |t: &OffscreenTarget| t.read_rgba32f();
             let f32s = ColorFormat::Rgba32F;
             let (linear, st) =
-                exact::render_exact_as(&cloth, &camera, &a.view, &colors, f32s, read)?;
+                exact::render_exact_as(&cloth, &camera, up, &a.view, &colors, f32s, read)?;
             hdr_out::write_still(&a.output, w, h, &linear, &a.hdr)?;
             st
         } else {
-            let (rgba, st) = exact::render_exact(&cloth, &camera, &a.view, &colors)?;
+            let (rgba, st) = exact::render_exact(&cloth, &camera, up, &a.view, &colors)?;
             fibra_gl::write_png(&a.output, w, h, &rgba)?;
             st
         };
