@@ -9,20 +9,28 @@
 # table, as the real-time pass).
 # Prints a TSV: FLIP against the path tracer at --spp (default 64), and FLIP of a 16-spp path
 # trace against it (the Monte Carlo noise at 16 spp).
-#   scripts/fidelity_light.sh [--out DIR] [--spp N] [--size WxH] [--env SPEC]
+# --trellis adds the trellis middle view (openwork_trellis_pattern.bcc from FIBRA_DATA, default
+# ../shared/data; --zoom 0.0913) under the environment only: about 15 minutes more here (the
+# exact --pbr pass draws 28.7 M segments into eight shadow layers; Mitsuba loads 1.3 GB).
+#   scripts/fidelity_light.sh [--out DIR] [--spp N] [--size WxH] [--env SPEC] [--trellis]
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
-OUT="$ROOT/target/fidelity/light"; SPP=64; W=160; H=120; ENV=builtin:studio
+OUT="$ROOT/target/fidelity/light"; SPP=64; W=160; H=120; ENV=builtin:studio; TRELLIS=0
 while [ $# -gt 0 ]; do
     case "$1" in
         --out) OUT="$2"; shift ;;
         --spp) SPP="$2"; shift ;;
         --size) W="${2%x*}"; H="${2#*x}"; shift ;;
         --env) ENV="$2"; shift ;;
-        *) echo "usage: $0 [--out DIR] [--spp N] [--size WxH] [--env SPEC]" >&2; exit 2 ;;
+        --trellis) TRELLIS=1 ;;
+        *) echo "usage: $0 [--out DIR] [--spp N] [--size WxH] [--env SPEC] [--trellis]" >&2; exit 2 ;;
     esac
     shift
 done
+TRELLIS_BCC="${FIBRA_DATA:-$ROOT/../shared/data}/bcc/openwork_trellis_pattern.bcc"
+if [ "$TRELLIS" = 1 ] && [ ! -f "$TRELLIS_BCC" ]; then
+    echo "error: --trellis: $TRELLIS_BCC not found (set FIBRA_DATA)" >&2; exit 1
+fi
 mkdir -p "$OUT"
 FIBRA="${FIBRA:-$ROOT/target/release/fibra}"
 [ -x "$FIBRA" ] || (cd "$ROOT" && cargo build -q --release -p fibra)
@@ -36,10 +44,17 @@ V=(--width "$W" --height "$H" --colors "$OUT/colors.txt")
 L=(--shadows --self-shadows)
 c() { "$FIBRA" compare "$1" "$2" 2> /dev/null; }
 printf 'scene\tlight\tpt_secs\tpt16_vs_pt\texact\texact_pbr\trt\trt_pbr\n'
-for sc in cotton1 cotton2 polyester1 rayon1 rayon2 rayon3 rayon4 silk1 silk2 swatch; do
-    if [ "$sc" = swatch ]; then M=("$OUT/knit.bcc"); else M=("$OUT/straight.txt" --yarn "$sc" --yarn-radius 0.1); fi
+SCENES=(cotton1 cotton2 polyester1 rayon1 rayon2 rayon3 rayon4 silk1 silk2 swatch)
+[ "$TRELLIS" = 1 ] && SCENES+=(trellis_middle)
+for sc in "${SCENES[@]}"; do
+    LIGHTS=(classic env)
+    case "$sc" in
+        swatch) M=("$OUT/knit.bcc") ;;
+        trellis_middle) M=("$TRELLIS_BCC" --zoom 0.0913); LIGHTS=(env) ;;
+        *) M=("$OUT/straight.txt" --yarn "$sc" --yarn-radius 0.1) ;;
+    esac
     d="$OUT/$sc"; mkdir -p "$d"
-    for light in classic env; do
+    for light in "${LIGHTS[@]}"; do
         E=(); [ "$light" = env ] && E=(--env "$ENV")
         t0=$(date +%s)
         "$FIBRA" reference "${M[@]}" "${V[@]}" --spp "$SPP" "${E[@]}" -o "$d/pt_$light.png" 2> /dev/null

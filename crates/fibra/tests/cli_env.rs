@@ -152,7 +152,7 @@ fn bad_environment_options_are_one_line_errors() {
 }
 
 #[test]
-fn sequences_take_the_environment_and_reference_refuses_it() {
+fn sequences_take_the_environment_and_reference_checks_it() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     // The first frame of an environment-lit turntable is the environment-lit still.
@@ -174,9 +174,23 @@ fn sequences_take_the_environment_and_reference_refuses_it() {
     let first = png(&d.join("seq/0000.png"));
     assert_eq!(first, png(&d.join("still.png")));
     assert_ne!(first, png(&d.join("plain/0000.png")));
+    // The exact reference takes the environment too (cli_reference tests what it does with it);
+    // its options are checked like render's.
     let tiny = ["--width", "64", "--height", "48"];
     let mut args = vec!["reference", "--exact"];
     args.extend_from_slice(&tiny);
-    args.extend_from_slice(&["--env", "builtin:studio", "-o", "r.png"]);
-    assert_one_line_error(&run_in(d, &args), "reference --env", &["--env"]);
+    args.extend_from_slice(&[
+        "--env",
+        "builtin:studio",
+        "--env-lights",
+        "17",
+        "-o",
+        "r.png",
+    ]);
+    assert_one_line_error(
+        &run_in(d, &args),
+        "reference --env-lights 17",
+        &["--env-lights"],
+    );
+    assert!(!d.join("r.png").exists());
 }
