@@ -70,7 +70,10 @@ pub struct CoreTexture {
     pub height: u32,
     /// RGBA8: r,g = normal.xy·0.5+0.5, b = depth, a = coverage
     pub normal_depth_coverage: Vec<u8>,
-    /// RGBA8: r,g = direction.xy·0.5+0.5 (unit, v then u), b = radial, a = coverage
+    /// RGBA8: r,g = direction.xy·0.5+0.5 (unit, v then u), b = radial × coverage, a =
+    /// coverage. The radial is premultiplied so that a mip level's b/a is the mean radial of
+    /// the fibers it covers (empty texels, b = 0, would otherwise pull it toward the center
+    /// and darken the distance AO of a distant core).
     pub direction_radial: Vec<u8>,
 }
 
@@ -283,7 +286,12 @@ impl Setup {
         let a = unorm(k / (self.ss * self.ss) as f32);
         (
             [snorm(n.x), snorm(n.y), unorm(depth / k), a],
-            [snorm(dir.x), snorm(dir.y), unorm(radial / k), a],
+            [
+                snorm(dir.x),
+                snorm(dir.y),
+                unorm(radial / (self.ss * self.ss) as f32),
+                a,
+            ],
         )
     }
 }
@@ -362,7 +370,11 @@ impl CoreTexture {
             normal: Vec3::new(nx, ny, (1.0 - nx * nx - ny * ny).max(0.0).sqrt()),
             depth: a[2] as f32 / 255.0,
             direction: Vec2::new(sn(b[0]), sn(b[1])),
-            radial: b[2] as f32 / 255.0,
+            radial: if b[3] == 0 {
+                0.0
+            } else {
+                (b[2] as f32 / b[3] as f32).min(1.0)
+            },
         })
     }
 

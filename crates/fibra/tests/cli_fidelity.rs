@@ -4,10 +4,13 @@
 //! `fibra compare --stats` (mean linear luminance; fraction of pixels off the background).
 //!
 //! A 4×3 knit swatch at 160×120 from half the framing distance (fibers partly real) to four
-//! times it (whole-yarn ribbons). Issue 8 asks for 2 %; what the renderer reaches is
-//! [`TOLERANCE`]: luminance −2.4 to −0.2 %, coverage −3.6 to −0.3 % (see FIDELITY.md: the
-//! flyaways' faint halo of the exact fibers is missing). The previous renderer was 22 % short
-//! in coverage and 14 % in luminance at the framed view, so the test does tell.
+//! times it (whole-yarn ribbons). Issue 8 asks for 2 % on both. Luminance is held to that
+//! ([`LUMINANCE_TOLERANCE`]; the renderer reaches −1.8, −1.6, −0.9 and −0.0 % at ½×, 1×, 2× and
+//! 4× the framing distance); the covered fraction is not there yet ([`COVERAGE_TOLERANCE`];
+//! −0.1, −2.2, −3.2, −2.3 %: the flyaways' faint halo of the exact fibers is missing at the
+//! far distances, see FIDELITY.md). The first LOD renderer was 22 % short in coverage and 14 %
+//! in luminance at the framed view, and the second pass's cores without the premultiplied
+//! radial were −3.3 % at ½×, so the test does tell.
 
 #![allow(clippy::unwrap_used)]
 
@@ -15,9 +18,10 @@ mod common;
 
 use common::{ok_in, sample_knit};
 
-/// The most the real-time picture may differ from the exact one, relative, in mean luminance
-/// and in covered fraction.
-const TOLERANCE: f64 = 0.04;
+/// The most the real-time picture may differ from the exact one, relative, in mean luminance.
+const LUMINANCE_TOLERANCE: f64 = 0.02;
+/// The same for the covered fraction (issue 8 asks 0.02: not reached).
+const COVERAGE_TOLERANCE: f64 = 0.04;
 const VIEW: [&str; 6] = ["--width", "160", "--height", "120", "--msaa", "4"];
 
 /// (FLIP, luminance of the reference, of the test, covered fraction of the reference, of the test).
@@ -57,7 +61,7 @@ fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_at_every_distance
             100.0 * dc
         );
         assert!(cx > 0.01, "the swatch is drawn at zoom {zoom}");
-        if dl.abs() > TOLERANCE || dc.abs() > TOLERANCE {
+        if dl.abs() > LUMINANCE_TOLERANCE || dc.abs() > COVERAGE_TOLERANCE {
             failures.push(format!(
                 "zoom {zoom}: luminance {:+.1} %, coverage {:+.1} %",
                 100.0 * dl,

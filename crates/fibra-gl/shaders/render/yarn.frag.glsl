@@ -108,9 +108,10 @@ void main() {
         N = normalize(S * n2.x + T * n2.y + W * sqrt(max(1.0 - dot(n2, n2), 0.0)));
         vec2 d2 = dr.rg * 2.0 - 1.0;
         T_shade = normalize(S * d2.x + T * d2.y);
-        // The texture's radial is over E; on a ribbon widened past the inner fibers (LOD) its
+        // The texture's radial is over E and premultiplied by coverage (b/a: the mean radial of
+        // the fibers a mip texel covers); on a ribbon widened past the inner fibers (LOD) its
         // texels stand for fibers out to the ply's surface (yarn_common.glsl, core_v_span).
-        radial = min(dr.b / core_v_span(gs.core_lambda), 1.0);
+        radial = min(dr.b / max(dr.a, 1.0 / 255.0) / core_v_span(gs.core_lambda), 1.0);
         // Standing for the whole ply (λ < 1) the core shows the AO of the fibers a camera sees
         // first of it (outer ones, mostly), not of the inner fibers its texture holds.
         ao_w = mix(visible_ao_at(x_ply), smoothstep(0.0, 1.0, radial), k);
