@@ -253,6 +253,9 @@ pub struct YarnRenderer {
     ambient_yarn_radius: Option<f32>,
     /// Covered fraction across a ply (the LOD cores' alpha-to-coverage).
     coverage: PlyCoverage,
+    /// The front fiber's height across a ply (front_depth.rs): where a λ < 1 core looks the
+    /// ambient table up.
+    ply_visible_depth: [f32; crate::coverage::PROFILE_BINS],
 }
 
 /// Create and fill a 2D texture.
@@ -456,6 +459,7 @@ impl YarnRenderer {
                 gpu_bytes,
                 curve_count: curves,
                 coverage: PlyCoverage::new(cloth),
+                ply_visible_depth: crate::front_depth::ply_visible_depth(cloth),
             };
             crate::check_gl_error(gl, "uploading the cloth")?;
             Ok(r)
@@ -768,6 +772,9 @@ impl YarnRenderer {
         }
         for (i, a) in cov.ply_visible_ao.iter().enumerate() {
             self.set(&format!("ply_visible_ao[{i}]"), *a)?;
+        }
+        for (i, d) in self.ply_visible_depth.iter().enumerate() {
+            self.set(&format!("ply_visible_depth[{i}]"), *d)?;
         }
         set_shading_uniforms(&self.program, s)?;
         for (unit, name) in [

@@ -540,3 +540,140 @@ fn one_environment_light_casts_every_fibers_shadow() {
     );
     assert!(drop_m[1] > 2000 && drop_m[1] > 10 * drop_m[0], "{drop_m:?}");
 }
+
+/// Mean linear luminance (Rec. 709) of the pixels that are not the background in `with` or
+/// `without`, of each image (sRGB decoded).
+fn foreground_luminance(with: &[u8], without: &[u8]) -> (f64, f64) {
+    let lin = |c: u8| {
+        let c = f64::from(c) / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let lum = |p: &[u8]| 0.2126 * lin(p[0]) + 0.7152 * lin(p[1]) + 0.0722 * lin(p[2]);
+    let bg = &without[..3];
+    let (mut a, mut b, mut n) = (0.0, 0.0, 0usize);
+    for (p, q) in with.chunks(4).zip(without.chunks(4)) {
+        if p[..3] != *bg || q[..3] != *bg {
+            a += lum(p);
+            b += lum(q);
+            n += 1;
+        }
+    }
+    (a / n.max(1) as f64, b / n.max(1) as f64)
+}
+
+/// Cores that stand for a whole ply (λ = 0) self-shadow under an environment as the exact
+/// pass's fibers do (issue 11): they look the ambient table up where the fibers a camera sees
+/// first of the ply lie (front_depth.rs), not at the inner fibers their texture holds.
+#[test]
+fn cores_standing_for_the_ply_self_shadow_as_its_fibers_under_the_environment() {
+    let Some(ctx) = fibra_headless::require_gpu_for_tests() else {
+        return;
+    };
+    let gl = ctx.gl_arc();
+    // A straight cotton1 yarn: 75 fibers a ply, past the yarn pass's real-fiber limit, so the
+    // inner ones live in the core texture only; no flyaways (one exact polyline per fiber).
+    let pts: Vec<[f32; 3]> = (0..6).map(|i| [i as f32 * 0.2 - 0.5, 0.0, 0.0]).collect();
+    let mut p = preset("cotton1").unwrap();
+    p.flyaways = false;
+    let opts = ClothOptions {
+        yarn_radius: Some(0.08),
+        seed: 5,
+        ..Default::default()
+    };
+    let cloth = Cloth::new(&[(false, &pts[..])], p, &opts).unwrap();
+    let colors = [[0.8, 0.45, 0.25]];
+    let env = fibra_light::Environment::from_spec("builtin:studio").unwrap();
+    let split = fibra_light::split(&env, 4, fibra_light::world_from_env(1));
+    let base = RenderSettings {
+        cull: false,
+        pbr: true,
+        environment: Some(split),
+        ..Default::default()
+    };
+    // Cores only, each standing for its whole ply (λ = 0 everywhere), no whole-yarn ribbons.
+    let cores = RenderSettings {
+        lod: true,
+        lod_width_px: 1.0e4,
+        yarn_lod_px: 0.0,
+        ..base.clone()
+    };
+    let exact = RenderSettings { lod: false, ..base };
+    let shadowed = |s: &RenderSettings| RenderSettings {
+        self_shadows: true,
+        ..s.clone()
+    };
+    let pr = &cloth.params;
+    let real = fibra_gl::yarn_block::max_real_fibers_per_ply(pr.ply_count, pr.fibers_per_ply);
+    assert!(real < pr.fibers_per_ply, "the core must hold fibers");
+    let core = fibra_gen::core_texture::cached_core_texture(
+        pr,
+        cloth.seed,
+        &cloth.table,
+        &fibra_gen::core_texture::CoreTextureOptions {
+            first_inner: real,
+            ..Default::default()
+        },
+    );
+    let images = CoreImages {
+        width: core.width,
+        height: core.height,
+        normal_depth_coverage: &core.normal_depth_coverage,
+        direction_radial: &core.direction_radial,
+    };
+    let table = ambient_of(&cloth);
+    let rg8 = table.rg8();
+    let mut yarn = YarnRenderer::new(
+        &gl,
+        &cloth,
+        images,
+        &colors,
+        yarn_program(&gl, None).unwrap(),
+    )
+    .unwrap();
+    yarn.set_ambient_table(ambient_image(&table, &rg8)).unwrap();
+    let mut lines = FiberLines::new(&gl, &cloth, &colors, lines_program(&gl).unwrap()).unwrap();
+    lines
+        .set_ambient_table(ambient_image(&table, &rg8))
+        .unwrap();
+    let cam = camera();
+    let batch = batch_of(&cloth);
+    let exact_with = |s: &RenderSettings| {
+        render(&gl, || {
+            lines.begin(&cam, SIZE, SIZE, s, None).unwrap();
+            lines.draw(&batch).unwrap();
+        })
+    };
+    let (ex_ss, ex) = (exact_with(&shadowed(&exact)), exact_with(&exact));
+    let rt_ss = render(&gl, || {
+        yarn.draw(&cam, SIZE, SIZE, &shadowed(&cores)).unwrap()
+    });
+    let rt = render(&gl, || yarn.draw(&cam, SIZE, SIZE, &cores).unwrap());
+    if let Some(dir) = std::env::var_os("FIBRA_DUMP") {
+        let dir = std::path::Path::new(&dir);
+        for (name, img) in [("ss_exact", &ex_ss), ("ss_cores", &rt_ss)] {
+            fibra_gl::write_png(&dir.join(format!("{name}.png")), SIZE, SIZE, img).unwrap();
+        }
+    }
+    let (e1, e0) = foreground_luminance(&ex_ss, &ex);
+    let (r1, r0) = foreground_luminance(&rt_ss, &rt);
+    let (kept_exact, kept_cores) = (e1 / e0, r1 / r0);
+    println!(
+        "share of the light kept with self-shadows: exact {kept_exact:.3} ({e1:.4}/{e0:.4}), \
+         cores at λ = 0 {kept_cores:.3} ({r1:.4}/{r0:.4})"
+    );
+    assert!(coverage(&rt) > 0.05 && coverage(&ex) > 0.05);
+    assert!(
+        kept_exact < 0.95,
+        "self-shadows must darken the exact yarn: {kept_exact}"
+    );
+    // Measured: exact 0.539, cores 0.532 (−1.3 %); before the cores looked the table up at
+    // their texture's inner fibers, 0.575 (+6.7 %).
+    assert!(
+        (kept_cores / kept_exact - 1.0).abs() < 0.04,
+        "cores keep {kept_cores:.3} of their light, the exact fibers {kept_exact:.3}"
+    );
+}

@@ -161,7 +161,15 @@ void main() {
         vec3 Ty = normalize(gs.yarn_tangent);
         vec3 yarn_pos;
         if (gs.kind < 0.5) {
-            yarn_pos = (gs.yarn_offset + q * yarn.ply_half_width) / ambient_yarn_radius;
+            // Standing for the whole ply (λ < 1) the core self-shadows as the fibers a camera
+            // sees first of it: at their mean center, x across the ply and the front fiber's
+            // height toward the camera (src/front_depth.rs), not at the inner fibers of its
+            // texture (which lie under those fibers: measured, the swatch under the studio
+            // kept ×0.49 of its light with self-shadows where the exact pass keeps ×0.61).
+            float k = gs.core_lambda * gs.core_lambda;
+            float x_ply = abs(gs.uv.y) / core_v_span(gs.core_lambda) * core_half_width_at(gs.core_lambda) / yarn.ply_half_width;
+            vec3 q_front = S * (sign(gs.uv.y) * min(x_ply, 1.0)) + W * visible_depth_at(x_ply);
+            yarn_pos = (gs.yarn_offset + mix(q_front, q, k) * yarn.ply_half_width) / ambient_yarn_radius;
         } else if (gs.kind > 3.5) {
             yarn_pos = 0.9 * normalize(q);
         } else {

@@ -94,3 +94,12 @@ float coverage_at(float x) {
 float visible_ao_at(float x) {
     return profile_at(ply_visible_ao, x, false);
 }
+
+// The mean height toward the camera of the center of the fiber seen first across one ply,
+// over the ply's semi-axis E (same bins; src/front_depth.rs): where a core that stands for all
+// of its ply's fibers looks the ambient table up under an environment.
+uniform float ply_visible_depth[16];
+
+float visible_depth_at(float x) {
+    return profile_at(ply_visible_depth, x, false);
+}
