@@ -39,6 +39,12 @@ pub struct PlyCoverage {
     /// the same positions across it (averaged where the ply covers): what a core that stands
     /// for all of its ply's fibers (λ < 1) shows, where its texture holds the inner fibers only.
     pub ply_visible_ao: [f32; PROFILE_BINS],
+    /// The mean height toward the camera of that fiber's center over E (clamped to [−1, 1]: a
+    /// hair beyond the ply counts at its edge), at the same positions (0 where the ply never
+    /// covers): with the lateral position it places the front fiber's mean center in the
+    /// ply's cross-section, where a λ < 1 core looks the environment's ambient table up
+    /// (issue 11: it self-shadows as the fibers it stands for, not as its texture's inner ones).
+    pub ply_visible_depth: [f32; PROFILE_BINS],
     /// The distance AO's weight smoothstep(r) (seed §13, `distance_ao`) averaged over the
     /// fibers a camera sees first across a whole yarn (r: their distance from their ply's
     /// center over E): what a whole-yarn ribbon's AO stands for.
@@ -49,11 +55,16 @@ impl PlyCoverage {
     pub fn new(cloth: &Cloth) -> PlyCoverage {
         let p = &cloth.params;
         let span = p.ellipse_long.max(p.ellipse_short);
-        let (ply, ply_visible_ao) = profile(cloth, span);
+        let Profiles {
+            coverage: ply,
+            visible_ao: ply_visible_ao,
+            visible_depth: ply_visible_depth,
+        } = profile(cloth, span);
         PlyCoverage {
             span,
             ply,
             ply_visible_ao,
+            ply_visible_depth,
             yarn_visible_ao: visible_ao(cloth),
         }
     }
@@ -64,8 +75,15 @@ fn ao_weight(radial: f32) -> f32 {
     radial * radial * (3.0 - 2.0 * radial)
 }
 
-/// The covered fraction and the front fiber's AO weight across a ply, from its center out.
-fn profile(cloth: &Cloth, span: f32) -> ([f32; PROFILE_BINS], [f32; PROFILE_BINS]) {
+/// What one sweep across a ply gives, each from its center out.
+struct Profiles {
+    coverage: [f32; PROFILE_BINS],
+    visible_ao: [f32; PROFILE_BINS],
+    visible_depth: [f32; PROFILE_BINS],
+}
+
+/// The covered fraction, and the front fiber's AO weight and height, across a ply.
+fn profile(cloth: &Cloth, span: f32) -> Profiles {
     let t = &cloth.table;
     let c = &cloth.consts;
     let r = cloth.params.fiber_radius;
@@ -75,6 +93,7 @@ fn profile(cloth: &Cloth, span: f32) -> ([f32; PROFILE_BINS], [f32; PROFILE_BINS
     let e = span.max(1e-9);
     let mut sum = vec![0u32; cells];
     let mut ao_sum = vec![0.0f64; cells];
+    let mut depth_sum = vec![0.0f64; cells];
     // Per cell at one cross-section: the nearest fiber's height toward the camera (+y) and
     // its radial position (distance to the ply center over E).
     let mut front = vec![(f32::NEG_INFINITY, 0.0f32); cells];
@@ -104,19 +123,23 @@ fn profile(cloth: &Cloth, span: f32) -> ([f32; PROFILE_BINS], [f32; PROFILE_BINS
                     }
                 }
             }
-            for ((s, a), &(y, radial)) in sum.iter_mut().zip(ao_sum.iter_mut()).zip(&front) {
+            for (k, &(y, radial)) in front.iter().enumerate() {
                 if y > f32::NEG_INFINITY {
-                    *s += 1;
-                    *a += f64::from(ao_weight(radial));
+                    sum[k] += 1;
+                    ao_sum[k] += f64::from(ao_weight(radial));
+                    depth_sum[k] += f64::from((y / e).clamp(-1.0, 1.0));
                 }
             }
             layers += 1;
         }
     }
-    let mut out = [0.0f32; PROFILE_BINS];
-    let mut ao = [1.0f32; PROFILE_BINS];
-    for (b, (o, a)) in out.iter_mut().zip(ao.iter_mut()).enumerate() {
-        let (mut total, mut weight) = (0u32, 0.0f64);
+    let mut out = Profiles {
+        coverage: [0.0; PROFILE_BINS],
+        visible_ao: [1.0; PROFILE_BINS],
+        visible_depth: [0.0; PROFILE_BINS],
+    };
+    for b in 0..PROFILE_BINS {
+        let (mut total, mut weight, mut depth) = (0u32, 0.0f64, 0.0f64);
         for i in 0..CELLS_PER_BIN {
             for k in [
                 half_cells + b * CELLS_PER_BIN + i,
@@ -124,14 +147,16 @@ fn profile(cloth: &Cloth, span: f32) -> ([f32; PROFILE_BINS], [f32; PROFILE_BINS
             ] {
                 total += sum[k];
                 weight += ao_sum[k];
+                depth += depth_sum[k];
             }
         }
-        *o = total as f32 / (2 * CELLS_PER_BIN) as f32 / layers.max(1) as f32;
+        out.coverage[b] = total as f32 / (2 * CELLS_PER_BIN) as f32 / layers.max(1) as f32;
         if total > 0 {
-            *a = (weight / f64::from(total)) as f32;
+            out.visible_ao[b] = (weight / f64::from(total)) as f32;
+            out.visible_depth[b] = (depth / f64::from(total)) as f32;
         }
     }
-    (out, ao)
+    out
 }
 
 /// Mean smoothstep(r) of the nearest fiber (seen from +y) over the cells a yarn covers.
@@ -222,6 +247,12 @@ mod tests {
             "{:?}",
             pr.ply_visible_ao
         );
+        // At the center the first fiber seen is on the ply's near side (y > 0), well out from
+        // the center; toward the edge the near side comes down to the axis.
+        let d = pr.ply_visible_depth;
+        assert!(d[0] > 0.3 && d[0] < 1.0, "{d:?}");
+        assert!(d[PROFILE_BINS - 2] < d[0] - 0.2, "{d:?}");
+        assert!(d.iter().all(|v| (-1.0..=1.0).contains(v)), "{d:?}");
         assert!((0.0..=1.0).contains(&pr.yarn_visible_ao));
         // cotton1: 75 fibers of radius 0.0012 in a ply of semi-axis 0.0257, crowded toward
         // the center (p(R) of Zhao et al. 2016 Eq. 1 falls to ε = 0 at R = 1).

@@ -24,7 +24,6 @@ mod error;
 pub mod feedback;
 pub mod fiber_lines;
 pub mod frame;
-pub mod front_depth;
 pub mod image;
 pub mod layout;
 pub mod program;

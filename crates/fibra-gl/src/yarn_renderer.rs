@@ -251,11 +251,9 @@ pub struct YarnRenderer {
     /// The ambient table (a 1×1×1 open one until [`YarnRenderer::set_ambient_table`]).
     ambient_table: glow::Texture,
     ambient_yarn_radius: Option<f32>,
-    /// Covered fraction across a ply (the LOD cores' alpha-to-coverage).
+    /// Across a ply: covered fraction (the LOD cores' alpha-to-coverage), and the AO and the
+    /// height of the fiber seen first (what a λ < 1 core stands for).
     coverage: PlyCoverage,
-    /// The front fiber's height across a ply (front_depth.rs): where a λ < 1 core looks the
-    /// ambient table up.
-    ply_visible_depth: [f32; crate::coverage::PROFILE_BINS],
 }
 
 /// Create and fill a 2D texture.
@@ -459,7 +457,6 @@ impl YarnRenderer {
                 gpu_bytes,
                 curve_count: curves,
                 coverage: PlyCoverage::new(cloth),
-                ply_visible_depth: crate::front_depth::ply_visible_depth(cloth),
             };
             crate::check_gl_error(gl, "uploading the cloth")?;
             Ok(r)
@@ -773,7 +770,7 @@ impl YarnRenderer {
         for (i, a) in cov.ply_visible_ao.iter().enumerate() {
             self.set(&format!("ply_visible_ao[{i}]"), *a)?;
         }
-        for (i, d) in self.ply_visible_depth.iter().enumerate() {
+        for (i, d) in self.coverage.ply_visible_depth.iter().enumerate() {
             self.set(&format!("ply_visible_depth[{i}]"), *d)?;
         }
         set_shading_uniforms(&self.program, s)?;

@@ -567,7 +567,7 @@ fn foreground_luminance(with: &[u8], without: &[u8]) -> (f64, f64) {
 
 /// Cores that stand for a whole ply (λ = 0) self-shadow under an environment as the exact
 /// pass's fibers do (issue 11): they look the ambient table up where the fibers a camera sees
-/// first of the ply lie (front_depth.rs), not at the inner fibers their texture holds.
+/// first of the ply lie (src/coverage.rs, ply_visible_depth), not at the inner fibers their texture holds.
 #[test]
 fn cores_standing_for_the_ply_self_shadow_as_its_fibers_under_the_environment() {
     let Some(ctx) = fibra_headless::require_gpu_for_tests() else {

@@ -164,7 +164,7 @@ void main() {
         if (gs.kind < 0.5) {
             // Standing for the whole ply (λ < 1) the core self-shadows as the fibers a camera
             // sees first of it: at their mean center, x across the ply and the front fiber's
-            // height toward the camera (src/front_depth.rs), not at the inner fibers of its
+            // height toward the camera (src/coverage.rs), not at the inner fibers of its
             // texture (which lie under those fibers: measured, the swatch under the studio
             // kept ×0.49 of its light with self-shadows where the exact pass keeps ×0.61).
             float k = gs.core_lambda * gs.core_lambda;

@@ -96,7 +96,7 @@ float visible_ao_at(float x) {
 }
 
 // The mean height toward the camera of the center of the fiber seen first across one ply,
-// over the ply's semi-axis E (same bins; src/front_depth.rs): where a core that stands for all
+// over the ply's semi-axis E (same bins; src/coverage.rs): where a core that stands for all
 // of its ply's fibers looks the ambient table up under an environment.
 uniform float ply_visible_depth[16];
 
