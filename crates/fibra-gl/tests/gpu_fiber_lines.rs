@@ -38,6 +38,20 @@ fn all_real_cloth() -> Cloth {
 
 /// Every generated polyline as one strip (no flyaways: one per fiber, vertex k at sample k),
 /// tangents by central differences, offsets from the ply center by the yarn model.
+/// Two crossing rayon4 yarns without flyaways, every fiber real: the upper one (z = 0.3,
+/// toward a light from above) shadows the lower one.
+fn crossing_yarns() -> Cloth {
+    let a: Vec<[f32; 3]> = (0..5).map(|i| [i as f32 * 0.25 - 0.5, 0.0, 0.0]).collect();
+    let b: Vec<[f32; 3]> = (0..5).map(|i| [0.0, i as f32 * 0.25 - 0.5, 0.3]).collect();
+    let mut p = preset("rayon4").unwrap();
+    p.flyaways = false;
+    let opts = ClothOptions {
+        yarn_radius: Some(0.08),
+        ..Default::default()
+    };
+    Cloth::new(&[(false, &a[..]), (false, &b[..])], p, &opts).unwrap()
+}
+
 fn batch_of(cloth: &Cloth) -> FiberLineBatch {
     batch_framed(cloth, true)
 }
@@ -251,15 +265,7 @@ fn every_fiber_casts_into_the_shadow_map() {
     };
     let gl = ctx.gl_arc();
     // Two crossing yarns of every fiber; the upper one (toward the light) shadows the lower one.
-    let a: Vec<[f32; 3]> = (0..5).map(|i| [i as f32 * 0.25 - 0.5, 0.0, 0.0]).collect();
-    let b: Vec<[f32; 3]> = (0..5).map(|i| [0.0, i as f32 * 0.25 - 0.5, 0.3]).collect();
-    let mut p = preset("rayon4").unwrap();
-    p.flyaways = false;
-    let opts = ClothOptions {
-        yarn_radius: Some(0.08),
-        ..Default::default()
-    };
-    let cloth = Cloth::new(&[(false, &a[..]), (false, &b[..])], p, &opts).unwrap();
+    let cloth = crossing_yarns();
     let lines =
         FiberLines::new(&gl, &cloth, &[[0.8, 0.8, 0.8]], lines_program(&gl).unwrap()).unwrap();
     let batch = batch_of(&cloth);
@@ -440,15 +446,7 @@ fn one_environment_light_casts_every_fibers_shadow() {
     let gl = ctx.gl_arc();
     // The scene of `every_fiber_casts_into_the_shadow_map`, lit by an environment of one light
     // (the slanted one) and no remainder.
-    let a: Vec<[f32; 3]> = (0..5).map(|i| [i as f32 * 0.25 - 0.5, 0.0, 0.0]).collect();
-    let b: Vec<[f32; 3]> = (0..5).map(|i| [0.0, i as f32 * 0.25 - 0.5, 0.3]).collect();
-    let mut p = preset("rayon4").unwrap();
-    p.flyaways = false;
-    let opts = ClothOptions {
-        yarn_radius: Some(0.08),
-        ..Default::default()
-    };
-    let cloth = Cloth::new(&[(false, &a[..]), (false, &b[..])], p, &opts).unwrap();
+    let cloth = crossing_yarns();
     let mut lines =
         FiberLines::new(&gl, &cloth, &[[0.8, 0.8, 0.8]], lines_program(&gl).unwrap()).unwrap();
     let table = ambient_of(&cloth);

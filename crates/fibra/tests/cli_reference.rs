@@ -304,6 +304,21 @@ fn lit_side_shift(path: &Path) -> f64 {
     slx / sl - sx / n
 }
 
+/// The coil of [`write_coil`] at 96×72, one colour: the view the environment tests share.
+const COIL_VIEW: [&str; 11] = [
+    "coil.txt",
+    "--width",
+    "96",
+    "--height",
+    "72",
+    "--msaa",
+    "4",
+    "--colors",
+    "one.txt",
+    "--yarn-radius",
+    "0.06",
+];
+
 #[test]
 fn the_path_tracer_is_lit_by_the_same_turned_environment() {
     if !has_mitsuba() {
@@ -312,28 +327,14 @@ fn the_path_tracer_is_lit_by_the_same_turned_environment() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     write_coil(d);
-    let view = [
-        "coil.txt",
-        "--width",
-        "96",
-        "--height",
-        "72",
-        "--msaa",
-        "4",
-        "--colors",
-        "one.txt",
-        "--yarn-radius",
-        "0.06",
-        "--env",
-        "builtin:studio",
-        "--env-rotate",
-    ];
+    let mut view = COIL_VIEW.to_vec();
+    view.extend(["--env", "builtin:studio", "--env-rotate"]);
     let mut shift = std::collections::HashMap::new();
     // The studio's key light from the right front (0°), then the left front (270°).
     for rot in ["0", "270"] {
         let (pt, rt) = (format!("pt_{rot}.png"), format!("rt_{rot}.png"));
         let mut a = vec!["reference"];
-        a.extend(view);
+        a.extend(&view);
         a.extend([rot, "--spp", "8", "-o", &pt]);
         let out = common::fibra()
             .current_dir(d)
@@ -343,7 +344,7 @@ fn the_path_tracer_is_lit_by_the_same_turned_environment() {
             .unwrap();
         assert!(out.status.success(), "{}", texts(&out).1);
         let mut b = vec!["render"];
-        b.extend(view);
+        b.extend(&view);
         b.extend([rot, "--pbr", "--shadows", "--self-shadows", "-o", &rt]);
         ok_in(d, &b);
         let s = (lit_side_shift(&d.join(&pt)), lit_side_shift(&d.join(&rt)));
@@ -371,7 +372,7 @@ fn the_path_tracer_is_lit_by_the_same_turned_environment() {
     assert!(left.is_empty(), "left behind: {left:?}");
     // With --scene-only the scene names the envmap and its EXR is beside it.
     let mut a = vec!["reference"];
-    a.extend(view);
+    a.extend(&view);
     a.extend(["0", "--scene-only", "-o", "s.png"]);
     ok_in(d, &a);
     let xml = std::fs::read_to_string(d.join("s.xml")).unwrap();
@@ -387,18 +388,8 @@ fn the_exact_reference_is_lit_by_the_same_turned_environment() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     write_coil(d);
-    let view = [
-        "coil.txt",
-        "--width",
-        "96",
-        "--height",
-        "72",
-        "--msaa",
-        "4",
-        "--colors",
-        "one.txt",
-        "--yarn-radius",
-        "0.06",
+    let mut view = COIL_VIEW.to_vec();
+    view.extend([
         "--pbr",
         "--shadows",
         "--self-shadows",
@@ -406,10 +397,10 @@ fn the_exact_reference_is_lit_by_the_same_turned_environment() {
         "builtin:studio",
         "--env-lights",
         "4",
-    ];
+    ]);
     let exact = |extra: &[&str], out: &str| {
         let mut a = vec!["reference", "--exact"];
-        a.extend(view);
+        a.extend(&view);
         a.extend(extra);
         a.extend(["-o", out]);
         ok_in(d, &a);
@@ -433,7 +424,7 @@ fn the_exact_reference_is_lit_by_the_same_turned_environment() {
     classic.extend(["-o", "ex_classic.png"]);
     ok_in(d, &classic);
     let mut rt = vec!["render"];
-    rt.extend(view);
+    rt.extend(&view);
     rt.extend(["--env-rotate", "0", "-o", "rt_0.png"]);
     ok_in(d, &rt);
     let (to_classic, to_rt) = (
