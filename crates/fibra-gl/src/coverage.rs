@@ -89,8 +89,8 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
     let r = cloth.params.fiber_radius;
     let half_cells = PROFILE_BINS * CELLS_PER_BIN;
     let cells = 2 * half_cells;
-    let cell = span.max(1e-9) / half_cells as f32;
     let e = span.max(1e-9);
+    let cell = e / half_cells as f32;
     let mut sum = vec![0u32; cells];
     let mut ao_sum = vec![0.0f64; cells];
     let mut depth_sum = vec![0.0f64; cells];

@@ -52,6 +52,24 @@ fn crossing_yarns() -> Cloth {
     Cloth::new(&[(false, &a[..]), (false, &b[..])], p, &opts).unwrap()
 }
 
+/// An 8×4 core texture of one fully covered, camera-facing texel (the passes compared here
+/// draw no cores: `show_core` off): its two images' bytes, for [`flat_core`].
+fn flat_core_texels() -> (Vec<u8>, Vec<u8>) {
+    (
+        [128u8, 128, 128, 255].repeat(32),
+        [128u8, 255, 200, 255].repeat(32),
+    )
+}
+
+fn flat_core<'a>(nd: &'a [u8], dr: &'a [u8]) -> CoreImages<'a> {
+    CoreImages {
+        width: 8,
+        height: 4,
+        normal_depth_coverage: nd,
+        direction_radial: dr,
+    }
+}
+
 fn batch_of(cloth: &Cloth) -> FiberLineBatch {
     batch_framed(cloth, true)
 }
@@ -148,16 +166,8 @@ fn reference_pass_matches_the_yarn_pass_when_all_fibers_are_real() {
         ..Default::default()
     };
     let cam = camera();
-    let (nd, dr) = (
-        [128u8, 128, 128, 255].repeat(32),
-        [128u8, 255, 200, 255].repeat(32),
-    );
-    let core = CoreImages {
-        width: 8,
-        height: 4,
-        normal_depth_coverage: &nd,
-        direction_radial: &dr,
-    };
+    let (nd, dr) = flat_core_texels();
+    let core = flat_core(&nd, &dr);
     let yarn =
         YarnRenderer::new(&gl, &cloth, core, &colors, yarn_program(&gl, None).unwrap()).unwrap();
     let realtime = render(&gl, || yarn.draw(&cam, SIZE, SIZE, &settings).unwrap());
@@ -374,16 +384,8 @@ fn the_environment_lights_the_exact_pass_as_it_lights_the_yarn_pass() {
         ..classic.clone()
     };
     let cam = camera();
-    let (nd, dr) = (
-        [128u8, 128, 128, 255].repeat(32),
-        [128u8, 255, 200, 255].repeat(32),
-    );
-    let core = CoreImages {
-        width: 8,
-        height: 4,
-        normal_depth_coverage: &nd,
-        direction_radial: &dr,
-    };
+    let (nd, dr) = flat_core_texels();
+    let core = flat_core(&nd, &dr);
     let table = ambient_of(&cloth);
     let rg8 = table.rg8();
     let mut yarn =

@@ -88,13 +88,17 @@ void main() {
     float ao_w = -1.0;  // the distance AO's weight where it is not smoothstep(radial)
     vec3 q = gs.offset; // position in the ply cross-section, ply half-widths
     float alpha = 1.0;  // covered fraction of the pixel (alpha-to-coverage)
+    // A core's λ² (its texture's share against the ply it stands for) and where the fragment
+    // lies across its ply, in E.
+    float k = 1.0;
+    float x_ply = 0.0;
     if (gs.kind < 0.5) {
         vec2 st = vec2(gs.uv.x, 0.5 + 0.5 * v);
         vec4 nd = texture(core_normal_depth, st);
         // Full detail: the texture's fibrous silhouette (alpha test). As fibers drop out the
         // core stands for the whole ply, and covers what the ply's fibers cover across it.
-        float k = gs.core_lambda * gs.core_lambda;
-        float x_ply = abs(gs.uv.y) / core_v_span(gs.core_lambda) * core_half_width_at(gs.core_lambda) / yarn.ply_half_width;
+        k = gs.core_lambda * gs.core_lambda;
+        x_ply = abs(gs.uv.y) / core_v_span(gs.core_lambda) * core_half_width_at(gs.core_lambda) / yarn.ply_half_width;
         alpha = mix(coverage_at(x_ply), step(0.5, nd.a), k);
         if (depth_only ? nd.a < 0.5 : alpha < 0.0625) {
             discard;
@@ -167,8 +171,6 @@ void main() {
             // height toward the camera (src/coverage.rs), not at the inner fibers of its
             // texture (which lie under those fibers: measured, the swatch under the studio
             // kept ×0.49 of its light with self-shadows where the exact pass keeps ×0.61).
-            float k = gs.core_lambda * gs.core_lambda;
-            float x_ply = abs(gs.uv.y) / core_v_span(gs.core_lambda) * core_half_width_at(gs.core_lambda) / yarn.ply_half_width;
             vec3 q_front = S * (sign(gs.uv.y) * min(x_ply, 1.0)) + W * visible_depth_at(x_ply);
             yarn_pos = (gs.yarn_offset + mix(q_front, q, k) * yarn.ply_half_width) / ambient_yarn_radius;
         } else if (gs.kind > 3.5) {

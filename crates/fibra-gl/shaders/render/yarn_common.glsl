@@ -73,7 +73,8 @@ uniform float yarn_visible_ao;
 uniform float ply_visible_ao[16];
 
 // A 16-bin profile from the ply's center (x = 0) to its span (|x| = 1), linear between the
-// bins' centers, clamped at the center and `edge` past the last bin's center to |x| = 1.
+// bins' centers, clamped at the center; past the last bin's center it falls to 0 at |x| = 1
+// (`to_zero`) or holds the last bin's value.
 float profile_at(float p[16], float x, bool to_zero) {
     float f = clamp(abs(x), 0.0, 1.0) * 16.0 - 0.5;
     int i = int(floor(f));
