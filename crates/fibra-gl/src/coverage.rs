@@ -14,15 +14,34 @@
 //! average is symmetric up to sampling noise) and reduced to [`PROFILE_BINS`] bins from the
 //! center out to the ply's semi-axis E. The same sweep over the whole yarn (all plies in one
 //! grid, each cell keeping the fiber nearest the camera) gives the mean distance-AO weight
-//! smoothstep(r) of the fibers a camera sees of a yarn, for the whole-yarn ribbons.
+//! smoothstep(r) of the fibers a camera sees of a yarn, for the whole-yarn ribbons, and the
+//! directions of those fibers: every covered cell's front fiber's tangent (x across, y toward
+//! the camera, z along the yarn; the model's slope dp/dz as the real fibers' `yarn_eval.glsl`
+//! tangent) is one sample of its tilt from the axis (across, toward the camera), and the
+//! samples' mean and covariance ([`TiltSpread`]) are what a ribbon's pixel averages its
+//! specular over (the shader's `specular_over_tilts`). The same for the front fiber of each
+//! ply, in the frame of the ply's center line, for the cores. By the yarn's helical symmetry
+//! (turning the camera about the axis is moving along it) one view serves every view about
+//! the axis.
 //! Deterministic: a fixed z grid, no randomness of its own.
 
 use fibra_model::cloth::Cloth;
 use fibra_model::yarn::{fiber_point_in_yarn, ply_center_in_yarn};
+use glam::Vec3;
 
 /// Bins of a profile from the center (bin 0) to the span (the last bin); the shaders'
 /// `ply_coverage[16]` has as many.
 pub const PROFILE_BINS: usize = 16;
+
+/// The tilts (radians) of the fibers a camera sees first, from the axis they turn about: x
+/// across (toward W × T), y toward the camera (W), each covered cell one sample.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct TiltSpread {
+    /// Mean tilt (x, y).
+    pub mean: [f32; 2],
+    /// Covariance (xx, xy, yy).
+    pub cov: [f32; 3],
+}
 /// Cross-sections averaged.
 pub const Z_SAMPLES: usize = 384;
 /// Fine cells per profile bin (each side of the center).
@@ -45,10 +64,19 @@ pub struct PlyCoverage {
     /// ply's cross-section, where a λ < 1 core looks the environment's ambient table up
     /// (issue 11: it self-shadows as the fibers it stands for, not as its texture's inner ones).
     pub ply_visible_depth: [f32; PROFILE_BINS],
+    /// The tilts of the fiber a camera sees first of one ply from the ply's own center line:
+    /// what a core texel that averages many sub-pixel fibers (a coarse mip level) shows its
+    /// specular over, where the texel's mean direction would give one sharp highlight.
+    pub ply_visible_tilt: TiltSpread,
     /// The distance AO's weight smoothstep(r) (seed §13, `distance_ao`) averaged over the
     /// fibers a camera sees first across a whole yarn (r: their distance from their ply's
     /// center over E): what a whole-yarn ribbon's AO stands for.
     pub yarn_visible_ao: f32,
+    /// The tilts of the fibers a camera sees first across a whole yarn from its axis: a
+    /// whole-yarn ribbon's pixel shows the specular averaged over them, not that of its yarn's
+    /// axis (issue 8: the axis's sharp highlight made the glove's grazing band +10 % too
+    /// bright in specular).
+    pub yarn_visible_tilt: TiltSpread,
 }
 
 impl PlyCoverage {
@@ -59,13 +87,17 @@ impl PlyCoverage {
             coverage: ply,
             visible_ao: ply_visible_ao,
             visible_depth: ply_visible_depth,
+            tilt: ply_visible_tilt,
         } = profile(cloth, span);
+        let (yarn_visible_ao, yarn_visible_tilt) = visible_yarn(cloth);
         PlyCoverage {
             span,
             ply,
             ply_visible_ao,
             ply_visible_depth,
-            yarn_visible_ao: visible_ao(cloth),
+            ply_visible_tilt,
+            yarn_visible_ao,
+            yarn_visible_tilt,
         }
     }
 }
@@ -80,6 +112,7 @@ struct Profiles {
     coverage: [f32; PROFILE_BINS],
     visible_ao: [f32; PROFILE_BINS],
     visible_depth: [f32; PROFILE_BINS],
+    tilt: TiltSpread,
 }
 
 /// The covered fraction, and the front fiber's AO weight and height, across a ply.
@@ -94,40 +127,60 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
     let mut sum = vec![0u32; cells];
     let mut ao_sum = vec![0.0f64; cells];
     let mut depth_sum = vec![0.0f64; cells];
-    // Per cell at one cross-section: the nearest fiber's height toward the camera (+y) and
-    // its radial position (distance to the ply center over E).
-    let mut front = vec![(f32::NEG_INFINITY, 0.0f32); cells];
+    // Per cell at one cross-section: the nearest fiber's height toward the camera (+y), its
+    // radial position (distance to the ply center over E) and its tangent in the ply's frame.
+    let mut front = vec![(f32::NEG_INFINITY, 0.0f32, [0.0f32; 3]); cells];
+    let mut tangents: Vec<[f32; 3]> = Vec::new();
     let length = c.ply_pitch.abs().max(c.fiber_pitch.abs());
     let length = if length.is_finite() && length > 0.0 {
         length
     } else {
         1.0
     };
+    let h = slope_step(cloth);
     let mut layers = 0u32;
     for k in 0..Z_SAMPLES {
         let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
         for ply in 0..t.ply_count {
-            front.iter_mut().for_each(|f| *f = (f32::NEG_INFINITY, 0.0));
+            front
+                .iter_mut()
+                .for_each(|f| *f = (f32::NEG_INFINITY, 0.0, [0.0; 3]));
             let center = ply_center_in_yarn(c, ply, z).truncate();
+            // The ply's own frame: z along its center line, y toward the camera (+y) made
+            // normal to it, x = y × z.
+            let axis = ((ply_center_in_yarn(c, ply, z + h).truncate() - center) / h)
+                .extend(1.0)
+                .normalize();
+            let up = (Vec3::Y - Vec3::Y.dot(axis) * axis).normalize();
+            let across = up.cross(axis);
             for j in 0..t.fibers_per_ply {
                 let (f, row) = t.fiber(ply, j);
-                let q = fiber_point_in_yarn(c, f, row, z).p.truncate() - center;
+                let p = fiber_point_in_yarn(c, f, row, z).p.truncate();
+                let q = p - center;
                 let radial = (q.length() / e).min(1.0);
                 let lo = ((q.x - r) / cell + half_cells as f32).floor().max(0.0) as usize;
                 let hi = ((q.x + r) / cell + half_cells as f32)
                     .ceil()
                     .min(cells as f32) as usize;
+                if lo >= hi || !front[lo..hi].iter().any(|fr| q.y > fr.0) {
+                    continue;
+                }
+                let d = ((fiber_point_in_yarn(c, f, row, z + h).p.truncate() - p) / h)
+                    .extend(1.0)
+                    .normalize();
+                let tangent = [d.dot(across), d.dot(up), d.dot(axis)];
                 for fr in front.iter_mut().take(hi).skip(lo) {
                     if q.y > fr.0 {
-                        *fr = (q.y, radial);
+                        *fr = (q.y, radial, tangent);
                     }
                 }
             }
-            for (k, &(y, radial)) in front.iter().enumerate() {
+            for (k, &(y, radial, tangent)) in front.iter().enumerate() {
                 if y > f32::NEG_INFINITY {
                     sum[k] += 1;
                     ao_sum[k] += f64::from(ao_weight(radial));
                     depth_sum[k] += f64::from((y / e).clamp(-1.0, 1.0));
+                    tangents.push(tangent);
                 }
             }
             layers += 1;
@@ -137,6 +190,7 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
         coverage: [0.0; PROFILE_BINS],
         visible_ao: [1.0; PROFILE_BINS],
         visible_depth: [0.0; PROFILE_BINS],
+        tilt: tilt_spread(&tangents),
     };
     for b in 0..PROFILE_BINS {
         let (mut total, mut weight, mut depth) = (0u32, 0.0f64, 0.0f64);
@@ -159,8 +213,14 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
     out
 }
 
-/// Mean smoothstep(r) of the nearest fiber (seen from +y) over the cells a yarn covers.
-fn visible_ao(cloth: &Cloth) -> f32 {
+/// The z step of a fiber's slope dp/dz, as yarn_eval.glsl's.
+fn slope_step(cloth: &Cloth) -> f32 {
+    1e-3 * cloth.consts.fiber_pitch.abs().max(1e-6)
+}
+
+/// Mean smoothstep(r) of the nearest fiber (seen from +y) over the cells a yarn covers, and
+/// the spread of those fibers' tilts.
+fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread) {
     let t = &cloth.table;
     let c = &cloth.consts;
     let p = &cloth.params;
@@ -175,11 +235,16 @@ fn visible_ao(cloth: &Cloth) -> f32 {
     } else {
         1.0
     };
+    let h = slope_step(cloth);
     let (mut sum, mut count) = (0.0f64, 0u64);
-    let mut front = vec![(f32::NEG_INFINITY, 0.0f32); cells];
+    let mut tangents: Vec<[f32; 3]> = Vec::new();
+    // Per cell: the nearest fiber's height, radial position and tangent.
+    let mut front = vec![(f32::NEG_INFINITY, 0.0f32, [0.0f32; 3]); cells];
     for k in 0..Z_SAMPLES {
         let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
-        front.iter_mut().for_each(|f| *f = (f32::NEG_INFINITY, 0.0));
+        front
+            .iter_mut()
+            .for_each(|f| *f = (f32::NEG_INFINITY, 0.0, [0.0; 3]));
         for ply in 0..t.ply_count {
             let center = ply_center_in_yarn(c, ply, z).truncate();
             for j in 0..t.fibers_per_ply {
@@ -190,24 +255,61 @@ fn visible_ao(cloth: &Cloth) -> f32 {
                 let hi = ((q.x + r) / cell + cells as f32 / 2.0)
                     .ceil()
                     .min(cells as f32) as usize;
+                if lo >= hi || !front[lo..hi].iter().any(|fr| q.y > fr.0) {
+                    continue;
+                }
+                let dq = (fiber_point_in_yarn(c, f, row, z + h).p.truncate() - q) / h;
+                let tangent = dq.extend(1.0).normalize().to_array();
                 for fr in front.iter_mut().take(hi).skip(lo) {
                     if q.y > fr.0 {
-                        *fr = (q.y, radial);
+                        *fr = (q.y, radial, tangent);
                     }
                 }
             }
         }
-        for &(y, radial) in &front {
+        for &(y, radial, tangent) in &front {
             if y > f32::NEG_INFINITY {
                 sum += f64::from(ao_weight(radial));
                 count += 1;
+                tangents.push(tangent);
             }
         }
     }
-    if count == 0 {
+    let ao = if count == 0 {
         1.0
     } else {
         (sum / count as f64) as f32
+    };
+    (ao, tilt_spread(&tangents))
+}
+
+/// Mean and covariance of the tilts atan(x/z), atan(y/z) of unit tangents; none tilted where
+/// there are no samples.
+fn tilt_spread(t: &[[f32; 3]]) -> TiltSpread {
+    if t.is_empty() {
+        return TiltSpread::default();
+    }
+    let n = t.len() as f64;
+    let tilts = t.iter().map(|v| {
+        let z = f64::from(v[2]).max(1e-6);
+        (f64::from(v[0]).atan2(z), f64::from(v[1]).atan2(z))
+    });
+    let (mut sx, mut sy, mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (x, y) in tilts {
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+        syy += y * y;
+    }
+    let (mx, my) = (sx / n, sy / n);
+    TiltSpread {
+        mean: [mx as f32, my as f32],
+        cov: [
+            (sxx / n - mx * mx).max(0.0) as f32,
+            (sxy / n - mx * my) as f32,
+            (syy / n - my * my).max(0.0) as f32,
+        ],
     }
 }
 
@@ -271,6 +373,35 @@ mod tests {
         );
         for (a, b) in thin.ply.iter().zip(&pr.ply) {
             assert!(a <= b, "{:?} vs {:?}", thin.ply, pr.ply);
+        }
+    }
+
+    #[test]
+    fn the_fibers_seen_of_a_yarn_turn_with_its_twists() {
+        let pr = PlyCoverage::new(&cloth(0.0012));
+        let (y, p) = (pr.yarn_visible_tilt, pr.ply_visible_tilt);
+        println!("yarn {y:?} ply {p:?}");
+        // cotton1's plies turn every 3.4 yarn diameters: the fibers on a yarn's front lean
+        // one way, by several degrees, and spread over more.
+        assert!(y.mean[0].abs() > 3f32.to_radians(), "{y:?}");
+        for s in [y, p] {
+            assert!(
+                s.cov[0].sqrt() > 2f32.to_radians() && s.cov[2].sqrt() > 2f32.to_radians(),
+                "{s:?}"
+            );
+            assert!(
+                s.cov[1].abs() <= (s.cov[0] * s.cov[2]).sqrt() + 1e-6,
+                "{s:?}"
+            );
+            assert!(s.mean.iter().all(|m| m.abs() < 0.6), "{s:?}");
+        }
+        // Untwisted (pitches far past the yarn's length), the fibers run along the axis.
+        let mut straight = cloth(0.0012);
+        straight.consts.ply_pitch = 1e6;
+        straight.consts.fiber_pitch = 1e6;
+        let st = PlyCoverage::new(&straight);
+        for s in [st.yarn_visible_tilt, st.ply_visible_tilt] {
+            assert!(s.mean.iter().chain(&s.cov).all(|m| m.abs() < 1e-3), "{s:?}");
         }
     }
 }

@@ -764,6 +764,13 @@ impl YarnRenderer {
         self.set("z_step", self.z_step())?;
         let cov = &self.coverage;
         self.set("yarn_visible_ao", cov.yarn_visible_ao)?;
+        for (name, t) in [
+            ("yarn", cov.yarn_visible_tilt),
+            ("ply", cov.ply_visible_tilt),
+        ] {
+            self.set(&format!("{name}_visible_tilt_mean"), t.mean)?;
+            self.set(&format!("{name}_visible_tilt_cov"), t.cov)?;
+        }
         for (i, c) in cov.ply.iter().enumerate() {
             self.set(&format!("ply_coverage[{i}]"), *c)?;
         }

@@ -43,35 +43,85 @@ fn mean_by_integration(t: Vec3, l: Vec3, v: Vec3) -> f32 {
     (sum / n as f64) as f32
 }
 
-#[test]
-fn fiber_diffuse_mean_is_the_lambert_term_averaged_over_a_fiber_width() {
-    let Some((_ctx, gl)) = context() else { return };
+/// Runs `shader` (a vertex stage writing the float `mean_out`) once per row of `data`, whose
+/// floats are the vertex attributes of the given sizes in order; the GPU's `mean_out` per row.
+fn run_cases(
+    gl: &std::sync::Arc<glow::Context>,
+    name: &str,
+    shader: &str,
+    sizes: &[i32],
+    data: &[f32],
+) -> Vec<f32> {
     let mut sources = ShaderSources::embedded();
-    sources.insert("test/diffuse_mean.vert.glsl", VERTEX);
+    sources.insert(name, shader);
     let program = Program::with_sources(
-        &gl,
+        gl,
         &sources,
-        &[(Stage::Vertex, "test/diffuse_mean.vert.glsl")],
+        &[(Stage::Vertex, name)],
         &yarn_defines(),
         Some(&["mean_out"]),
     )
     .unwrap();
-    // Cases from a fixed pseudo-random sequence: lights in front of, beside and behind the
-    // fiber's visible side, tangents at every angle to the camera.
-    let mut state = 0x2545_f491_u32;
-    let mut unit = || loop {
+    let stride: i32 = sizes.iter().sum();
+    let rows = data.len() / stride as usize;
+    // SAFETY: a fresh VAO and buffer on the current context, deleted below; the attribute
+    // layout matches `data` (`sizes` floats per attribute, `stride` per vertex).
+    let (vao, buffer) = unsafe {
+        let vao = gl.create_vertex_array().unwrap();
+        let buffer = gl.create_buffer().unwrap();
+        gl.bind_vertex_array(Some(vao));
+        gl.bind_buffer(glow::ARRAY_BUFFER, Some(buffer));
+        gl.buffer_data_u8_slice(
+            glow::ARRAY_BUFFER,
+            bytemuck::cast_slice(data),
+            glow::STATIC_DRAW,
+        );
+        let mut offset = 0;
+        for (i, &n) in sizes.iter().enumerate() {
+            gl.enable_vertex_attrib_array(i as u32);
+            gl.vertex_attrib_pointer_f32(i as u32, n, glow::FLOAT, false, 4 * stride, 4 * offset);
+            offset += n;
+        }
+        (vao, buffer)
+    };
+    let out = capture_transform_feedback(&program, CapturePrimitive::Points, 1, rows, |gl| {
+        // SAFETY: the VAO above is bound and holds `rows` vertices.
+        unsafe { gl.draw_arrays(glow::POINTS, 0, rows as i32) }
+    })
+    .unwrap();
+    // SAFETY: the objects were created above on this context.
+    unsafe {
+        gl.delete_buffer(buffer);
+        gl.delete_vertex_array(vao);
+    }
+    assert_eq!(out.len(), rows);
+    out
+}
+
+/// Unit vectors from a fixed pseudo-random sequence (xorshift32).
+fn units(state: &mut u32) -> impl FnMut() -> Vec3 + '_ {
+    move || loop {
         let mut c = [0.0f32; 3];
         for x in &mut c {
-            state ^= state << 13;
-            state ^= state >> 17;
-            state ^= state << 5;
-            *x = state as f32 / u32::MAX as f32 * 2.0 - 1.0;
+            *state ^= *state << 13;
+            *state ^= *state >> 17;
+            *state ^= *state << 5;
+            *x = *state as f32 / u32::MAX as f32 * 2.0 - 1.0;
         }
         let p = Vec3::from(c);
         if (0.1..1.0).contains(&p.length()) {
             return p.normalize();
         }
-    };
+    }
+}
+
+#[test]
+fn fiber_diffuse_mean_is_the_lambert_term_averaged_over_a_fiber_width() {
+    let Some((_ctx, gl)) = context() else { return };
+    // Cases from a fixed pseudo-random sequence: lights in front of, beside and behind the
+    // fiber's visible side, tangents at every angle to the camera.
+    let mut state = 0x2545_f491_u32;
+    let mut unit = units(&mut state);
     let mut cases: Vec<[Vec3; 3]> = (0..200).map(|_| [unit(), unit(), unit()]).collect();
     // Light behind the camera, beside the fiber, and straight behind it.
     let (t, v) = (Vec3::X, Vec3::Z);
@@ -81,36 +131,13 @@ fn fiber_diffuse_mean_is_the_lambert_term_averaged_over_a_fiber_width() {
         .iter()
         .flat_map(|c| c.iter().flat_map(|x| x.to_array()))
         .collect();
-    // SAFETY: a fresh VAO and buffer on the current context, deleted below; the attribute
-    // layout matches `data` (three vec3 per vertex).
-    let (vao, buffer) = unsafe {
-        let vao = gl.create_vertex_array().unwrap();
-        let buffer = gl.create_buffer().unwrap();
-        gl.bind_vertex_array(Some(vao));
-        gl.bind_buffer(glow::ARRAY_BUFFER, Some(buffer));
-        gl.buffer_data_u8_slice(
-            glow::ARRAY_BUFFER,
-            bytemuck::cast_slice(&data),
-            glow::STATIC_DRAW,
-        );
-        for i in 0..3 {
-            gl.enable_vertex_attrib_array(i);
-            gl.vertex_attrib_pointer_f32(i, 3, glow::FLOAT, false, 36, 12 * i as i32);
-        }
-        (vao, buffer)
-    };
-    let out =
-        capture_transform_feedback(&program, CapturePrimitive::Points, 1, cases.len(), |gl| {
-            // SAFETY: the VAO above is bound and holds cases.len() vertices.
-            unsafe { gl.draw_arrays(glow::POINTS, 0, cases.len() as i32) }
-        })
-        .unwrap();
-    // SAFETY: the objects were created above on this context.
-    unsafe {
-        gl.delete_buffer(buffer);
-        gl.delete_vertex_array(vao);
-    }
-    assert_eq!(out.len(), cases.len());
+    let out = run_cases(
+        &gl,
+        "test/diffuse_mean.vert.glsl",
+        VERTEX,
+        &[3, 3, 3],
+        &data,
+    );
     for (got, [t, l, v]) in out.iter().zip(&cases) {
         let want = mean_by_integration(*t, *l, *v);
         assert!(
@@ -127,4 +154,116 @@ fn fiber_diffuse_mean_is_the_lambert_term_averaged_over_a_fiber_width() {
     );
     assert!((out[n - 2] - 0.25).abs() < 1e-4, "{}", out[n - 2]);
     assert!(out[n - 1].abs() < 1e-5, "{}", out[n - 1]);
+}
+
+/// One vertex per case: the axis, light and camera directions, the tilts' mean and covariance
+/// in, `specular_over_tilts` out.
+const TILTS_VERTEX: &str = r#"#version 450 core
+#include "render/shading.glsl"
+layout(location = 0) in vec3 t_in;
+layout(location = 1) in vec3 l_in;
+layout(location = 2) in vec3 v_in;
+layout(location = 3) in vec2 mean_in;
+layout(location = 4) in vec3 cov_in;
+out float mean_out;
+void main() {
+    mean_out = specular_over_tilts(normalize(t_in), normalize(l_in), normalize(v_in), 0.25, 0.2, mean_in, cov_in);
+    gl_Position = vec4(0.0, 0.0, 0.0, 1.0);
+}
+"#;
+
+/// The same with cylinder_specular itself averaged over tilted tangents: a 2D Gauss-Hermite
+/// rule is replaced by a fine grid over ±4σ of the tilts' principal axes, weighted by the
+/// normal density (what the closed form stands for, with no linearization).
+const TILTS_GRID_VERTEX: &str = r#"#version 450 core
+#include "render/shading.glsl"
+layout(location = 0) in vec3 t_in;
+layout(location = 1) in vec3 l_in;
+layout(location = 2) in vec3 v_in;
+layout(location = 3) in vec2 mean_in;
+layout(location = 4) in vec3 cov_in;
+out float mean_out;
+void main() {
+    vec3 T = normalize(t_in), L = normalize(l_in), V = normalize(v_in);
+    vec3 W = normalize(V - dot(V, T) * T);
+    vec3 X = cross(W, T);
+    // Principal axes of the covariance.
+    float a = cov_in.x, b = cov_in.y, c = cov_in.z;
+    float tr = 0.5 * (a + c), d = sqrt(max(0.25 * (a - c) * (a - c) + b * b, 0.0));
+    float l1 = tr + d, l2 = max(tr - d, 0.0);
+    vec2 e1 = abs(b) > 1e-9 ? normalize(vec2(l1 - c, b)) : (a >= c ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
+    vec2 e2 = vec2(-e1.y, e1.x);
+    float sum = 0.0, wsum = 0.0;
+    for (int i = -40; i <= 40; i++) {
+        for (int j = -40; j <= 40; j++) {
+            float u = 0.1 * float(i), w = 0.1 * float(j);
+            float wt = exp(-0.5 * (u * u + w * w));
+            vec2 t = mean_in + e1 * (u * sqrt(l1)) + e2 * (w * sqrt(l2));
+            vec3 Tt = normalize(cos(length(t)) * T + sin(length(t)) * (length(t) > 0.0 ? (t.x * X + t.y * W) / length(t) : vec3(0.0)));
+            sum += wt * cylinder_specular(Tt, L, V, 0.25, 0.2);
+            wsum += wt;
+        }
+    }
+    mean_out = sum / wsum;
+    gl_Position = vec4(0.0, 0.0, 0.0, 1.0);
+}
+"#;
+
+#[test]
+fn specular_over_tilts_is_the_cylinder_specular_averaged_over_a_bundle_of_tilted_fibers() {
+    let Some((_ctx, gl)) = context() else { return };
+    let mut state = 0x1234_5678_u32;
+    let mut unit = units(&mut state);
+    // Spreads like the fibers a camera sees of a ply and of a yarn (src/coverage.rs: cotton1's
+    // yarn, mean −5°, σ 7° and 9°; its plies, σ 4°), and none.
+    let spreads: [([f32; 2], [f32; 3]); 4] = [
+        ([-0.089, -0.001], [0.0152, 0.001, 0.0249]),
+        ([0.031, 0.006], [0.0048, 0.0, 0.0057]),
+        ([0.0, 0.05], [0.01, -0.004, 0.006]),
+        ([0.0, 0.0], [0.0, 0.0, 0.0]),
+    ];
+    let mut data = Vec::new();
+    let mut n = 0;
+    for k in 0..160 {
+        let (t, l, v) = (unit(), unit(), unit());
+        if t.cross(v).length() < 0.3 || t.dot(l).abs() > 0.95 {
+            continue;
+        }
+        let (mean, cov) = spreads[k % spreads.len()];
+        for x in [
+            t.to_array().as_slice(),
+            &l.to_array(),
+            &v.to_array(),
+            &mean,
+            &cov,
+        ] {
+            data.extend_from_slice(x);
+        }
+        n += 1;
+    }
+    let sizes = [3, 3, 3, 2, 3];
+    let got = run_cases(&gl, "test/tilts.vert.glsl", TILTS_VERTEX, &sizes, &data);
+    let want = run_cases(
+        &gl,
+        "test/tilts_grid.vert.glsl",
+        TILTS_GRID_VERTEX,
+        &sizes,
+        &data,
+    );
+    assert_eq!(got.len(), n);
+    let mut worst = 0.0f32;
+    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+        // Against the lobe's peak k = 0.25: the closed form is first order in the tilts.
+        worst = worst.max((g - w).abs());
+        assert!(
+            (g - w).abs() < 0.006,
+            "case {i}: closed form {g} vs grid {w}"
+        );
+    }
+    println!("{n} cases, worst difference {worst:.5} of the peak 0.25");
+    // Not a constant: the cases span dark and bright parts of the lobe.
+    let (lo, hi) = want
+        .iter()
+        .fold((1.0f32, 0.0f32), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!(lo < 0.02 && hi > 0.15, "{lo} .. {hi}");
 }

@@ -54,6 +54,26 @@ float diffuse_cosine(vec3 L, vec3 N, vec3 T_shade, vec3 V) {
     return sub_pixel > 0.0 ? mix(direct, fiber_diffuse_mean(T_shade, L, V), sub_pixel) : direct;
 }
 
+// Set in main for a whole-yarn ribbon: its pixel shows the fibers seen first of the yarn, whose
+// tangents are turned from the yarn's axis by the ply and fiber twists.
+bool whole_yarn = false;
+// The ribbon's own axis (a core's: its ply's center line; a whole-yarn ribbon's: the yarn's).
+// Set in main.
+vec3 T_axis = vec3(0.0, 0.0, 1.0);
+
+// The simple model's specular of the fragment: a real fiber's or a resolved core texel's at its
+// own tangent; a whole-yarn ribbon's over the tilts of the yarn's visible fibers; a sub-pixel
+// core texel's over its ply's visible fibers', mixed by how far its mip level averages
+// (sub_pixel). The axis's own highlight is sharper and brighter than its fibers' (measured:
+// the glove's grazing band, drawn by whole-yarn ribbons, was +10 % too bright in specular).
+float fragment_specular(vec3 T_shade, vec3 L, vec3 V) {
+    if (whole_yarn) {
+        return specular_over_tilts(T_axis, L, V, specular_k, specular_beta, yarn_visible_tilt_mean, yarn_visible_tilt_cov);
+    }
+    float own = cylinder_specular(T_shade, L, V, specular_k, specular_beta);
+    return sub_pixel > 0.0 ? mix(own, specular_over_tilts(T_axis, L, V, specular_k, specular_beta, ply_visible_tilt_mean, ply_visible_tilt_cov), sub_pixel) : own;
+}
+
 // One light's reflected radiance per unit light colour: the shading model's diffuse and
 // specular terms, each scaled by its component switch.
 vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao, float multiple) {
@@ -68,7 +88,7 @@ vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao, f
         return base * kk.x * mix(1.0, ao, 0.5) * diffuse_on + vec3(0.6 * kk.y * specular_k / 0.2) * specular_on;
     }
     float diffuse = diffuse_cosine(L, N, T_shade, V);
-    float specular = cylinder_specular(T_shade, L, V, specular_k, specular_beta);
+    float specular = fragment_specular(T_shade, L, V);
     return base * diffuse * mix(1.0, ao, 0.5) * diffuse_on + vec3(specular) * specular_on;
 }
 
@@ -79,6 +99,7 @@ void main() {
     }
     vec3 V = normalize(camera_position - gs.position);
     vec3 T = normalize(gs.tangent);
+    T_axis = T;
     vec3 S = normalize(gs.side);
     vec3 W = normalize(V - dot(V, T) * T); // ribbon normal, toward the camera
     float v = clamp(gs.uv.y, -1.0, 1.0);
@@ -146,6 +167,7 @@ void main() {
         // neighbouring yarns leave visible (the side facing up and out at grazing views) as
         // the side of one thick cylinder.
         sub_pixel = 1.0;
+        whole_yarn = true;
     }
     vec3 color;
     if (env_light_count == 0) {
