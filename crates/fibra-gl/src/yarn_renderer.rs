@@ -768,7 +768,10 @@ impl YarnRenderer {
             ("yarn", cov.yarn_visible_tilt),
             ("ply", cov.ply_visible_tilt),
         ] {
-            self.set(&format!("{name}_visible_tilt_mean"), t.mean)?;
+            self.set(
+                &format!("{name}_visible_tilt_tan_mean"),
+                t.mean.map(f32::tan),
+            )?;
             self.set(&format!("{name}_visible_tilt_cov"), t.cov)?;
         }
         for (i, c) in cov.ply.iter().enumerate() {

@@ -167,7 +167,7 @@ layout(location = 3) in vec2 mean_in;
 layout(location = 4) in vec3 cov_in;
 out float mean_out;
 void main() {
-    mean_out = specular_over_tilts(normalize(t_in), normalize(l_in), normalize(v_in), 0.25, 0.2, mean_in, cov_in);
+    mean_out = specular_over_tilts(normalize(t_in), normalize(l_in), normalize(v_in), 0.25, 0.2, tan(mean_in), cov_in);
     gl_Position = vec4(0.0, 0.0, 0.0, 1.0);
 }
 "#;

@@ -5,7 +5,7 @@
 //!
 //! A 4×3 knit swatch at 160×120 from half the framing distance (fibers partly real) to four
 //! times it (whole-yarn ribbons). Issue 8 asks for 2 % on both. Luminance is held to that
-//! ([`LUMINANCE_TOLERANCE`]; the renderer reaches −1.8, −1.6, −0.9 and −0.0 % at ½×, 1×, 2× and
+//! ([`LUMINANCE_TOLERANCE`]; the renderer reaches −1.9, −1.9, −1.1 and −0.2 % at ½×, 1×, 2× and
 //! 4× the framing distance); the covered fraction is not there yet ([`COVERAGE_TOLERANCE`];
 //! −0.1, −2.2, −3.2, −2.3 %: the flyaways' faint halo of the exact fibers is missing at the
 //! far distances, see FIDELITY.md). The first LOD renderer was 22 % short in coverage and 14 %

@@ -13,40 +13,37 @@ float cylinder_specular(vec3 T, vec3 L, vec3 V, float k, float beta) {
 }
 
 // cylinder_specular averaged over fibers whose tangents tilt from the axis T by δ = (δx, δy)
-// radians (toward X = W × T across, toward the camera direction W), δ ~ N(mean, cov) (cov: xx,
-// xy, yy): the highlight of a bundle of sub-pixel fibers (src/coverage.rs TiltSpread).
-// The axis is first turned by the mean tilt, to T_m; about it, with θ = asin(·T), the half
+// radians (toward X = W × T across, toward the camera direction W), δ ~ N(δ̄, cov) (cov: xx,
+// xy, yy; tan_mean = tan δ̄): the highlight of a bundle of sub-pixel fibers (src/coverage.rs
+// TiltSpread). The axis is first turned by the mean tilt, to T_m = T + tan δ̄x X + tan δ̄y W
+// (normalized); about it, with θ = asin(·T), the half
 // angle is θ_h = −(θ_L + θ_V)/2, and to first order in ε = δ − mean a tangent
 // T' = T_m + εx X + εy W moves sin θ_L by L·X εx + L·W εy and sin θ_V by V·W εy (V·X = 0), so
 // θ_h' = θ_h − g·ε with g = ½ (L·X / cos θ_L, L·W / cos θ_L + V·W / cos θ_V). θ_h' is normal, of
 // mean θ_h and variance s² = gᵀ cov g, and the Gaussian lobe's average over it is
 // β/√(β² + s²) · exp(−θ_h² / (2(β² + s²))) (two Gaussians convolved). The azimuthal factor
 // cos(φ/2) is T_m's (second order in ε).
-float specular_over_tilts(vec3 T, vec3 L, vec3 V, float k, float beta, vec2 mean, vec3 cov) {
-    vec3 w = V - dot(V, T) * T;
-    float wl = length(w);
-    if (wl < 1e-5) {
-        return cylinder_specular(T, L, V, k, beta);
-    }
-    vec3 W = w / wl;
-    vec3 X = cross(W, T);
-    float tilt = length(mean);
-    vec3 Tm = tilt > 1e-6 ? normalize(cos(tilt) * T + sin(tilt) * (mean.x * X + mean.y * W) / tilt) : T;
-    W = normalize(V - dot(V, Tm) * Tm);
-    X = cross(W, Tm);
+float specular_over_tilts(vec3 T, vec3 L, vec3 V, float k, float beta, vec2 tan_mean, vec3 cov) {
+    // No branch (llvmpipe would run both sides): a camera along the axis is clamped.
+    vec3 W0 = (V - dot(V, T) * T) / max(length(V - dot(V, T) * T), 1e-5);
+    vec3 Tm = normalize(T + tan_mean.x * cross(W0, T) + tan_mean.y * W0);
     float sin_l = clamp(dot(L, Tm), -1.0, 1.0);
     float sin_v = clamp(dot(V, Tm), -1.0, 1.0);
-    float theta_h = -0.5 * (asin(sin_l) + asin(sin_v));
-    float cos_l = max(sqrt(1.0 - sin_l * sin_l), 0.1);
-    float cos_v = max(sqrt(1.0 - sin_v * sin_v), 0.1);
-    vec2 g = 0.5 * vec2(dot(L, X) / cos_l, dot(L, W) / cos_l + dot(V, W) / cos_v);
+    float cos_l = sqrt(max(1.0 - sin_l * sin_l, 0.0));
+    float cos_v = sqrt(max(1.0 - sin_v * sin_v, 0.0));
+    // W, X about T_m; L·W and L·X from W = (V − sin θ_V T_m) / cos θ_V.
+    vec3 W = (V - sin_v * Tm) / max(cos_v, 1e-5);
+    vec3 X = cross(W, Tm);
+    // θ_L + θ_V in one atan: its sine and cosine from the two angles'.
+    float theta_h = -0.5 * atan(sin_l * cos_v + cos_l * sin_v, cos_l * cos_v - sin_l * sin_v);
+    float cl = max(cos_l, 0.1);
+    vec2 g = 0.5 * vec2(dot(L, X) / cl, dot(L, W) / cl + cos_v / max(cos_v, 0.1));
     float s2 = g.x * g.x * cov.x + 2.0 * g.x * g.y * cov.y + g.y * g.y * cov.z;
     float b2 = beta * beta + max(s2, 0.0);
-    vec3 lp = L - dot(L, Tm) * Tm;
-    vec3 vp = V - dot(V, Tm) * Tm;
-    float cos_phi = dot(lp, vp) / max(length(lp) * length(vp), 1e-6);
+    // cos φ between L and V about T_m: (L·V − sin θ_L sin θ_V) / (cos θ_L cos θ_V).
+    float cos_phi = (dot(L, V) - sin_l * sin_v) / max(cos_l * cos_v, 1e-6);
     float cos_half_phi = sqrt(clamp(0.5 * (1.0 + cos_phi), 0.0, 1.0));
-    return k * cos_half_phi * beta / sqrt(b2) * exp(-theta_h * theta_h / (2.0 * b2));
+    return k * cos_half_phi * beta * inversesqrt(b2) * exp(-theta_h * theta_h / (2.0 * b2));
 }
 
 // A fiber's Lambert diffuse averaged over its visible width: max(N·L, 0) with the cylinder

@@ -61,17 +61,22 @@ bool whole_yarn = false;
 // Set in main.
 vec3 T_axis = vec3(0.0, 0.0, 1.0);
 
-// The simple model's specular of the fragment: a real fiber's or a resolved core texel's at its
-// own tangent; a whole-yarn ribbon's over the tilts of the yarn's visible fibers; a sub-pixel
-// core texel's over its ply's visible fibers', mixed by how far its mip level averages
-// (sub_pixel). The axis's own highlight is sharper and brighter than its fibers' (measured:
-// the glove's grazing band, drawn by whole-yarn ribbons, was +10 % too bright in specular).
+// The simple model's specular of the fragment, over the spread of the fibers it stands for: a
+// real fiber or a resolved core texel (sub_pixel = 0) at its own tangent with no spread; a
+// whole-yarn ribbon over the tilts of the yarn's visible fibers about its axis; a sub-pixel
+// core texel over its ply's visible fibers about the ply's axis, the axis and the spread
+// blended in by how far its mip level averages them (sub_pixel). The axis's own highlight is
+// sharper and brighter than its fibers' (measured: the glove's grazing band, drawn by
+// whole-yarn ribbons, was +10 % too bright in specular). One lobe evaluation for every
+// fragment: llvmpipe runs both sides of a branch, and a second lobe for the blend cost +16 to
+// +27 % CPU per 1280×720 frame.
 float fragment_specular(vec3 T_shade, vec3 L, vec3 V) {
-    if (whole_yarn) {
-        return specular_over_tilts(T_axis, L, V, specular_k, specular_beta, yarn_visible_tilt_mean, yarn_visible_tilt_cov);
-    }
-    float own = cylinder_specular(T_shade, L, V, specular_k, specular_beta);
-    return sub_pixel > 0.0 ? mix(own, specular_over_tilts(T_axis, L, V, specular_k, specular_beta, ply_visible_tilt_mean, ply_visible_tilt_cov), sub_pixel) : own;
+    float s = whole_yarn ? 1.0 : sub_pixel;
+    // tan(s·δ̄) ≈ s·tan δ̄: the mean tilts are a few degrees.
+    vec2 tan_mean = whole_yarn ? yarn_visible_tilt_tan_mean : ply_visible_tilt_tan_mean;
+    vec3 cov = whole_yarn ? yarn_visible_tilt_cov : ply_visible_tilt_cov;
+    vec3 axis = normalize(mix(T_shade, T_axis, s));
+    return specular_over_tilts(axis, L, V, specular_k, specular_beta, tan_mean * s, cov * s);
 }
 
 // One light's reflected radiance per unit light colour: the shading model's diffuse and

@@ -68,13 +68,13 @@ uniform float ply_coverage[16];
 // smoothstep(radial) of distance_ao averaged over the fibers seen first across a yarn.
 uniform float yarn_visible_ao;
 // The tilts (radians; x across, toward W × T, y toward the camera W) of the fibers seen first
-// across a yarn from its axis, their mean and covariance (xx, xy, yy) (src/coverage.rs
-// TiltSpread): what a whole-yarn ribbon's pixel averages its specular over.
-uniform vec2 yarn_visible_tilt_mean;
+// across a yarn from its axis: the tangents of their mean and their covariance (xx, xy, yy)
+// (src/coverage.rs TiltSpread): what a whole-yarn ribbon's pixel averages its specular over.
+uniform vec2 yarn_visible_tilt_tan_mean;
 uniform vec3 yarn_visible_tilt_cov;
 // The same for the fibers seen first of one ply, from its center line: what a core texel that
 // averages many sub-pixel fibers shows.
-uniform vec2 ply_visible_tilt_mean;
+uniform vec2 ply_visible_tilt_tan_mean;
 uniform vec3 ply_visible_tilt_cov;
 
 // smoothstep(radial) of distance_ao for the fiber seen first across one ply (same bins): what
