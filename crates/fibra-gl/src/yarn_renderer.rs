@@ -114,9 +114,9 @@ pub struct RenderSettings {
     pub pbr: bool,
     /// The fiber material of the physically based model (the path tracer reads the same).
     pub fiber: fibra_model::material::FiberMaterial,
-    /// Albedo scale of the physically based model's between-fiber (diffuse) term.
-    pub pbr_multiple: f32,
-    /// The same under an environment, whose self-shadows come from the ambient table.
+    /// Albedo scale (× the yarn colour) of the physically based model's between-fiber
+    /// (diffuse) term under an environment; under the light it comes from the fiber material
+    /// (`shaders/render/shading.glsl` fiber_backscatter).
     pub pbr_multiple_env: f32,
     /// Patches per draw at most (None: as many as the vertex bound allows).
     pub max_patches_per_draw: Option<u32>,
@@ -160,7 +160,6 @@ impl Default for RenderSettings {
             self_shadow_density: 1.2,
             pbr: false,
             fiber: fibra_model::material::FiberMaterial::default(),
-            pbr_multiple: PBR_MULTIPLE,
             pbr_multiple_env: PBR_MULTIPLE_ENV,
             max_patches_per_draw: None,
             environment: None,
@@ -171,17 +170,12 @@ impl Default for RenderSettings {
     }
 }
 
-/// The physically based model's between-fiber term: light scattered from fiber to fiber
-/// inside the yarn, as a diffuse lobe of albedo `PBR_MULTIPLE` × the yarn colour. Chiang et
-/// al.'s colour fit makes a fiber mass's multiply scattered albedo the yarn colour (1×); 1.6
-/// is what brings the path tracer's brightness with `--shadows --self-shadows` on (measured at
-/// 160×120 against a 16-spp path trace, see FIDELITY.md "One material": 0.35 left the yarns
-/// 41–68 % and the swatch 45 % too dark; 1.0, 1.6, 2.0 gave swatch FLIP 0.274, 0.266, 0.297): the closed-form self-shadow dims light that
-/// in the path tracer diffuses through the ply, and stands in for that.
-pub const PBR_MULTIPLE: f32 = 1.6;
-
-/// [`PBR_MULTIPLE`] under an environment, where the lights' self-shadows come from the ambient
-/// table (lighter than the closed-form chord, and with its multi-bounce fit): 1.15, measured
+/// The physically based model's between-fiber term under an environment: light scattered from
+/// fiber to fiber inside the yarn as a diffuse lobe of albedo `PBR_MULTIPLE_ENV` × the yarn
+/// colour (under the classic light that albedo comes from the fiber material instead, Zinke et
+/// al. 2008's backscattering, `shading.glsl` fiber_backscatter; under the environment that
+/// left the knit swatch 29 % too dark, FIDELITY.md). The lights' self-shadows come from the
+/// ambient table (lighter than the closed-form chord, and with its multi-bounce fit): 1.15, measured
 /// against the path tracer under `builtin:studio`, 64 spp (FIDELITY.md "One material"): the
 /// straight yarns want less (0.8 best), the swatch more (1.0: FLIP 0.259 against the simple
 /// model's 0.245; 1.15: 0.247; 1.3: 0.246, but cotton1 and cotton2 then above the simple model).
@@ -930,7 +924,6 @@ pub fn set_shading_uniforms(program: &Program, s: &RenderSettings) -> Result<(),
     set("env_shadow_maps", (ENV_SHADOW_UNIT as i32).into())?;
     set("ambient_table", (AMBIENT_TABLE_UNIT as i32).into())?;
     set("use_pbr", flag(s.pbr).into())?;
-    set("pbr_multiple", s.pbr_multiple.into())?;
     set("pbr_multiple_env", s.pbr_multiple_env.into())?;
     set_fiber_uniforms(program, &s.fiber.shading())
 }

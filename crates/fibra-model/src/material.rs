@@ -293,6 +293,128 @@ impl FiberMaterial {
     }
 }
 
+/// Nodes of 8-point Gauss-Legendre quadrature on [0, 1] (the GLSL `FIBER_ALBEDO_NODES`).
+pub const FIBER_ALBEDO_NODES: [f32; 8] = [
+    0.019_855_07,
+    0.101_666_76,
+    0.237_233_79,
+    0.408_282_67,
+    0.591_717_3,
+    0.762_766_2,
+    0.898_333_25,
+    0.980_144_9,
+];
+
+/// Weights of [`FIBER_ALBEDO_NODES`] (they sum to 1).
+pub const FIBER_ALBEDO_WEIGHTS: [f32; 8] = [
+    0.050_614_268,
+    0.111_190_52,
+    0.156_853_32,
+    0.181_341_89,
+    0.181_341_89,
+    0.156_853_32,
+    0.111_190_52,
+    0.050_614_268,
+];
+
+/// Dielectric Fresnel reflectance at cosine `cos_i` from air into index `eta`.
+pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    let c = cos_i.clamp(0.0, 1.0);
+    let sin_t2 = (1.0 - c * c) / (eta * eta);
+    if sin_t2 >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin_t2).sqrt();
+    let rs = (c - eta * cos_t) / (c + eta * cos_t);
+    let rp = (eta * c - cos_t) / (eta * c + cos_t);
+    0.5 * (rs * rs + rp * rp)
+}
+
+fn logistic_cdf(x: f32, s: f32) -> f32 {
+    1.0 / (1.0 + (-x / s).exp())
+}
+
+/// ∫ N_p(Δφ) dΔφ over |Δφ| < π/2 for Chiang's azimuthal lobe about `phi` (a logistic of scale
+/// `s` trimmed to [−π, π] about it), by its CDF over the half circle's image, wrapped (the
+/// GLSL `fiber_np_back`).
+pub fn np_back(phi: f32, s: f32) -> f32 {
+    use std::f32::consts::{PI, TAU};
+    let phi = phi - TAU * ((phi + PI) / TAU).floor();
+    let (a, b) = (-0.5 * PI - phi, 0.5 * PI - phi);
+    let (lo, hi) = (logistic_cdf(-PI, s), logistic_cdf(PI, s));
+    let v = if a < -PI {
+        (logistic_cdf(b, s) - lo) + (hi - logistic_cdf(a + TAU, s))
+    } else if b > PI {
+        (hi - logistic_cdf(a, s)) + (logistic_cdf(b - TAU, s) - lo)
+    } else {
+        logistic_cdf(b, s) - logistic_cdf(a, s)
+    };
+    v / (hi - lo)
+}
+
+/// One fiber's (albedo, backward albedo) at offset `h` ∈ [0, 1) across it, for absorption
+/// `sigma_a` (per radius), index `eta`, logistic scale `s`, seen at sin θ_o = `sin_o`: the
+/// attenuations A_p of Chiang et al. 2016 summed (∫ f cos θ_i dω_i = Σ_p A_p, each M_p and N_p
+/// being normalized), and the share of each lobe leaving on the incoming side, |Δφ| < π/2
+/// ([`np_back`]; the remainder A_3, uniform in azimuth, half). See [`fiber_albedos`].
+pub fn fiber_albedos_at(sigma_a: f32, eta: f32, s: f32, sin_o: f32, h: f32) -> (f32, f32) {
+    use std::f32::consts::PI;
+    let sin_o = sin_o.clamp(-0.999, 0.999);
+    let cos_o = (1.0 - sin_o * sin_o).sqrt();
+    let sin_t = sin_o / eta;
+    let cos_t = (1.0 - sin_t * sin_t).max(0.0).sqrt();
+    let eta_p = (eta * eta - sin_o * sin_o).max(0.0).sqrt() / cos_o;
+    let gamma_o = h.asin();
+    let sin_gt = h / eta_p;
+    let cos_gt = (1.0 - sin_gt * sin_gt).max(0.0).sqrt();
+    let gamma_t = sin_gt.clamp(-1.0, 1.0).asin();
+    let tr = (-sigma_a * (2.0 * cos_gt / cos_t.max(1e-4))).exp();
+    let f = fresnel_dielectric(cos_o * (1.0 - h * h).max(0.0).sqrt(), eta);
+    let a1 = (1.0 - f) * (1.0 - f) * tr;
+    let a2 = a1 * tr * f;
+    let a3 = a2 * f * tr / (1.0 - tr * f).max(1e-4);
+    let back = f * np_back(-2.0 * gamma_o, s)
+        + a1 * np_back(2.0 * gamma_t - 2.0 * gamma_o + PI, s)
+        + a2 * np_back(4.0 * gamma_t - 2.0 * gamma_o, s)
+        + 0.5 * a3;
+    (f + a1 + a2 + a3, back)
+}
+
+/// A fiber's (albedo, backward albedo) seen at sin θ_o = `sin_o`, averaged over h uniform in
+/// [−1, 1] (what a pixel shows of fibers narrower than it): A_p is even in h and the halves
+/// swap with h → −h alike, so the mean over [0, 1] by [`FIBER_ALBEDO_NODES`]. The albedo is 1
+/// for σ_a = 0 (F + (1 − F)² T / (1 − T F) = 1 at T = 1). The real-time `--pbr` model's ambient
+/// and between-fiber terms read it (`shaders/render/shading.glsl` fiber_albedos, the same
+/// quadrature; Zinke et al. 2008's a_f = albedo − a_b, a_b the backward one).
+pub fn fiber_albedos(sigma_a: f32, eta: f32, s: f32, sin_o: f32) -> (f32, f32) {
+    FIBER_ALBEDO_NODES
+        .iter()
+        .zip(FIBER_ALBEDO_WEIGHTS)
+        .fold((0.0, 0.0), |(a, b), (&h, w)| {
+            let (ah, bh) = fiber_albedos_at(sigma_a, eta, s, sin_o, h);
+            (a + w * ah, b + w * bh)
+        })
+}
+
+/// Light scattered back toward its side by the fibers behind a fiber, Zinke, Yuksel, Weber &
+/// Keyser, "Dual Scattering Approximation for Fast Multiple Scattering in Hair" (SIGGRAPH
+/// 2008), §4.2, the average backscattering attenuation A_b = A_1 + A_3: one backward
+/// scattering between an even number of forward ones, A_1 = a_b a_f² / (1 − a_f²), and three
+/// backward ones, A_3 = a_b³ a_f² / (1 − a_f²)³, a_f = albedo − a_b (the GLSL
+/// `fiber_backscatter`).
+pub fn fiber_backscatter(albedo: f32, back: f32) -> f32 {
+    let af = (albedo - back).max(0.0);
+    let d = (1.0 - af * af).max(1e-4);
+    back * af * af / d + back.powi(3) * af * af / d.powi(3)
+}
+
+/// The light of a uniform surround a fiber of albedo `albedo` returns among fibers of the
+/// same albedo that hide 1 − `visible` of its sphere: L = ā (v L_a + (1 − v) L), so
+/// L / L_a = ā v / (1 − ā (1 − v)) (the GLSL `fiber_ambient`; 1 for ā = 1, the furnace).
+pub fn fiber_ambient(albedo: f32, visible: f32) -> f32 {
+    albedo * visible / (1.0 - albedo * (1.0 - visible)).max(1e-4)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -373,5 +495,71 @@ mod tests {
             let e = bad.validate().unwrap_err();
             assert!(e.starts_with("fiber ") && !e.contains('\n'), "{e}");
         }
+    }
+
+    #[test]
+    fn fiber_albedos_conserve_energy_and_absorb_with_sigma() {
+        use std::f32::consts::PI;
+        let m = FiberMaterial::for_yarn("silk1").shading();
+        for sin_o in [0.0, 0.4, -0.7] {
+            let (a, b) = fiber_albedos(0.0, m.eta, m.s, sin_o);
+            assert!((a - 1.0).abs() < 1e-4, "no absorption: albedo {a}");
+            assert!(b > 0.0 && b < a, "{b}");
+            let mut last = a;
+            for sigma in [0.05, 0.2, 0.5, 1.0, 3.0] {
+                let (a, b) = fiber_albedos(sigma, m.eta, m.s, sin_o);
+                assert!(a < last && b < a && b > 0.0, "sigma {sigma}: {a} {b}");
+                last = a;
+            }
+        }
+        // The quadrature against the midpoint rule, and the closed-form backward share
+        // against N_p integrated over Δφ.
+        for (sigma, sin_o) in [(0.0, 0.0), (0.18, 0.2), (0.8, -0.5)] {
+            let n = 4000;
+            let (mut a, mut b) = (0.0f64, 0.0f64);
+            for i in 0..n {
+                let h = (i as f32 + 0.5) / n as f32;
+                let (ah, bh) = fiber_albedos_at(sigma, m.eta, m.s, sin_o, h);
+                a += f64::from(ah) / n as f64;
+                b += f64::from(bh) / n as f64;
+            }
+            let (ga, gb) = fiber_albedos(sigma, m.eta, m.s, sin_o);
+            assert!((f64::from(ga) - a).abs() < 2e-3, "{ga} vs {a}");
+            assert!((f64::from(gb) - b).abs() < 2e-3, "{gb} vs {b}");
+        }
+        for (phi, s) in [(0.0, 0.2), (PI, 0.3), (2.5, 0.6), (-2.0, 1.0), (7.0, 0.4)] {
+            let lobe = |x: f32| {
+                let d = x - phi;
+                let d = d - std::f32::consts::TAU * ((d + PI) / std::f32::consts::TAU).floor();
+                let e = (-d.abs() / s).exp();
+                e / (s * (1.0 + e) * (1.0 + e)) / (logistic_cdf(PI, s) - logistic_cdf(-PI, s))
+            };
+            let n = 20_000;
+            let half: f32 = (0..n)
+                .map(|i| lobe(-0.5 * PI + PI * (i as f32 + 0.5) / n as f32) * PI / n as f32)
+                .sum();
+            assert!(
+                (np_back(phi, s) - half).abs() < 1e-4,
+                "phi {phi} s {s}: {} vs {half}",
+                np_back(phi, s)
+            );
+        }
+    }
+
+    #[test]
+    fn between_fiber_terms_have_their_limits() {
+        // No absorption: a uniform surround comes back whole whatever the occlusion.
+        for v in [0.05, 0.3, 1.0] {
+            assert!((fiber_ambient(1.0, v) - 1.0).abs() < 1e-5);
+            assert!((fiber_ambient(0.6, v) - 0.6 * v / (1.0 - 0.6 * (1.0 - v))).abs() < 1e-6);
+        }
+        assert!(fiber_ambient(0.6, 1.0) == 0.6 && fiber_ambient(0.0, 0.5) == 0.0);
+        // Backscattering grows with the forward albedo and vanishes without a backward one.
+        assert_eq!(fiber_backscatter(0.8, 0.0), 0.0);
+        assert!(fiber_backscatter(0.9, 0.1) > fiber_backscatter(0.6, 0.1));
+        let (af, ab) = (0.7f32, 0.1f32);
+        let d = 1.0 - af * af;
+        let want = ab * af * af / d + ab.powi(3) * af * af / d.powi(3);
+        assert!((fiber_backscatter(af + ab, ab) - want).abs() < 1e-6);
     }
 }

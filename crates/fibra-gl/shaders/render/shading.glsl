@@ -198,3 +198,106 @@ vec3 chiang_fiber(vec3 T, vec3 N, vec3 L, vec3 V, vec3 sigma_a) {
     value += fiber_mp(cos_i, cos_o, sin_i, sin_o, 4.0 * v) * a3 / FIBRA_TAU;
     return max(value, vec3(0.0));
 }
+
+// A fiber's albedo seen from V, and its backward part: the BSDF integrated over incoming
+// directions with the cosine, ∫ f(ω_i, ω_o) cos θ_i dω_i = Σ_p A_p(h) (Chiang et al. 2016:
+// each M_p is normalized over θ_i, each N_p over φ), averaged over where the view ray meets
+// the fiber, h uniform in [−1, 1] (what a pixel shows of fibers narrower than it), at the
+// camera's longitudinal angle (sin θ_o = V·T). The backward albedo a_b is the share of it
+// that leaves on the incoming side, |Δφ| < π/2 (Zinke, Yuksel, Weber & Keyser, "Dual
+// Scattering Approximation for Fast Multiple Scattering in Hair", SIGGRAPH 2008, §4: a_b and
+// a_f = albedo − a_b): per lobe the trimmed logistic N_p integrated over that half circle in
+// closed form (fiber_np_back), the remainder A_3 (N = 1/2π) half. A_p is even in h and the
+// halves swap with h → −h alike, so the mean over [0, 1] by 8-point Gauss-Legendre
+// (fibra-model `fiber_albedos`, the same nodes). The albedo is 1 for σ_a = 0 (the lobes
+// together conserve energy: F + (1 − F)² T / (1 − T F) = 1 at T = 1).
+const float FIBER_ALBEDO_NODES[8] = float[8](0.0198550718, 0.1016667613, 0.2372337950, 0.4082826788, 0.5917173212, 0.7627662050, 0.8983332387, 0.9801449282);
+const float FIBER_ALBEDO_WEIGHTS[8] = float[8](0.0506142681, 0.1111905172, 0.1568533229, 0.1813418917, 0.1813418917, 0.1568533229, 0.1111905172, 0.0506142681);
+
+// ∫ N_p(Δφ) dΔφ over |Δφ| < π/2: the logistic of scale s about Φ, trimmed to [−π, π] about
+// it (fiber_np), integrated by its CDF over the half circle's image, wrapped.
+float fiber_np_back(float phi, float s) {
+    phi = phi - FIBRA_TAU * floor((phi + FIBRA_PI) / FIBRA_TAU);
+    float a = -0.5 * FIBRA_PI - phi;
+    float b = 0.5 * FIBRA_PI - phi;
+    float lo = fiber_logistic_cdf(-FIBRA_PI, s);
+    float hi = fiber_logistic_cdf(FIBRA_PI, s);
+    float v;
+    if (a < -FIBRA_PI) {
+        v = (fiber_logistic_cdf(b, s) - lo) + (hi - fiber_logistic_cdf(a + FIBRA_TAU, s));
+    } else if (b > FIBRA_PI) {
+        v = (hi - fiber_logistic_cdf(a, s)) + (fiber_logistic_cdf(b - FIBRA_TAU, s) - lo);
+    } else {
+        v = fiber_logistic_cdf(b, s) - fiber_logistic_cdf(a, s);
+    }
+    return v / (hi - lo);
+}
+
+// (albedo, backward albedo) per colour channel, as above.
+void fiber_albedos(vec3 sigma_a, float sin_o, out vec3 albedo, out vec3 back) {
+    sin_o = clamp(sin_o, -0.999, 0.999);
+    float cos_o = sqrt(1.0 - sin_o * sin_o);
+    float eta = fiber_eta;
+    float sin_t = sin_o / eta;
+    float cos_t = sqrt(max(1.0 - sin_t * sin_t, 0.0));
+    float eta_p = sqrt(max(eta * eta - sin_o * sin_o, 0.0)) / cos_o;
+    albedo = vec3(0.0);
+    back = vec3(0.0);
+    for (int i = 0; i < 8; ++i) {
+        float h = FIBER_ALBEDO_NODES[i];
+        float gamma_o = asin(h);
+        float sin_gt = h / eta_p;
+        float cos_gt = sqrt(max(1.0 - sin_gt * sin_gt, 0.0));
+        float gamma_t = asin(clamp(sin_gt, -1.0, 1.0));
+        vec3 tr = exp(-sigma_a * (2.0 * cos_gt / max(cos_t, 1e-4)));
+        float f = fiber_fresnel(cos_o * sqrt(max(1.0 - h * h, 0.0)), eta);
+        vec3 a1 = (1.0 - f) * (1.0 - f) * tr;
+        vec3 a2 = a1 * tr * f;
+        vec3 a3 = a2 * f * tr / max(vec3(1.0) - tr * f, vec3(1e-4));
+        float w = FIBER_ALBEDO_WEIGHTS[i];
+        albedo += w * (f + a1 + a2 + a3);
+        back += w * (f * fiber_np_back(-2.0 * gamma_o, fiber_s) + a1 * fiber_np_back(2.0 * gamma_t - 2.0 * gamma_o + FIBRA_PI, fiber_s) + a2 * fiber_np_back(4.0 * gamma_t - 2.0 * gamma_o, fiber_s) + 0.5 * a3);
+    }
+}
+
+// Light scattered back toward its side by the fibers behind a fiber, after Zinke et al. 2008
+// §4.2 (Eq. 11–12, the average backscattering attenuation): paths of one backward scattering
+// between an even number of forward ones, A_1 = a_b a_f² / (1 − a_f²), plus those of three
+// backward ones, A_3 = a_b³ a_f² / (1 − a_f²)³; a_f = albedo − a_b. The albedo of the
+// physically based model's between-fiber term (yarn.frag.glsl light_response).
+vec3 fiber_backscatter(vec3 albedo, vec3 back) {
+    vec3 af = max(albedo - back, vec3(0.0));
+    vec3 d = max(vec3(1.0) - af * af, vec3(1e-4));
+    return back * af * af / d + back * back * back * af * af / (d * d * d);
+}
+
+// Light of a uniform surround scattered by a fiber among others of the same albedo ā, which
+// hide a share 1 − ao of its sphere (ao: the AO's visible share): the fiber's neighbours
+// send it their own radiance L over what they hide, the surround's L_a over the rest, and
+// L = ā (ao L_a + (1 − ao) L), so L = L_a ā ao / (1 − ā (1 − ao)), the sum of the bounces
+// between fibers (the relation Jimenez et al. 2016 fit for surfaces, environment.glsl
+// multi_bounce). For ā = 1 it is L_a whatever the occlusion (the furnace: nothing absorbs).
+vec3 fiber_ambient(vec3 albedo, float ao) {
+    return albedo * ao / max(vec3(1.0) - albedo * (1.0 - ao), vec3(1e-4));
+}
+
+// The share of a uniform surround that reaches position q of a ply through the ply itself:
+// self_shadow's Beer-Lambert transmittance averaged over the sphere of directions, uniform
+// in cos θ about T (4 midpoint nodes in |cos θ|, each with both signs) and in azimuth (8):
+// the ply that dims the light in self_shadow hides the surround alike.
+float ply_sky_visibility(vec3 q, vec3 T, float sigma) {
+    vec3 b1 = normalize(abs(T.x) < 0.9 ? cross(T, vec3(1.0, 0.0, 0.0)) : cross(T, vec3(0.0, 1.0, 0.0)));
+    vec3 b2 = cross(T, b1);
+    float sum = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        float c = (float(i) + 0.5) / 4.0;
+        float s = sqrt(1.0 - c * c);
+        for (int j = 0; j < 8; ++j) {
+            float phi = FIBRA_TAU * (float(j) + 0.5) / 8.0;
+            vec3 w = s * (cos(phi) * b1 + sin(phi) * b2);
+            sum += self_shadow(q, T, w + c * T, sigma) + self_shadow(q, T, w - c * T, sigma);
+        }
+    }
+    return sum / 64.0;
+}
+

@@ -27,8 +27,7 @@ uniform float specular_beta;
 uniform bool self_shadows_enabled;
 uniform float self_shadow_density; // σ per ply radius
 uniform bool use_pbr;
-uniform float pbr_multiple;           // albedo scale of the between-fiber scattering term
-uniform float pbr_multiple_env;       // the same under an environment (ambient-table self-shadows)
+uniform float pbr_multiple_env;       // the between-fiber albedo × the yarn colour under an environment
 uniform bool depth_only;             // the shadow-map pass: coverage only
 uniform int color_mode;                // 0 yarn colour, 1 by fiber type, 2 by ply, 3 by LOD
 uniform float diffuse_on;              // light components (1 on, 0 off)
@@ -47,6 +46,11 @@ vec3 kind_color(float kind) {
 // normals must not be averaged before shading: fiber_diffuse_mean instead). Set in main.
 float sub_pixel = 0.0;
 
+// The physically based model's fiber albedo and between-fiber albedo (shading.glsl
+// fiber_albedos, fiber_backscatter) at the fragment's colour and view. Set in main.
+vec3 pbr_albedo = vec3(0.0);
+vec3 pbr_between = vec3(0.0);
+
 // Lambert's cosine of the fragment: max(N·L, 0), or over sub-pixel fibers its mean over each
 // fiber's visible width (shading.glsl fiber_diffuse_mean).
 float diffuse_cosine(vec3 L, vec3 N, vec3 T_shade, vec3 V) {
@@ -54,15 +58,26 @@ float diffuse_cosine(vec3 L, vec3 N, vec3 T_shade, vec3 V) {
     return sub_pixel > 0.0 ? mix(direct, fiber_diffuse_mean(T_shade, L, V), sub_pixel) : direct;
 }
 
+// The ply's optical density for the physically based model's surround, per ply half-width
+// (self_shadow's unit), from the yarn model instead of the fitted self_shadow_density: N
+// fibers of radius r_f spread over the ply's elliptic cross-section (area π a b) stop rays
+// across them at μ = N · 2 r_f / (π a b) (each fiber's shadow is 2 r_f wide; Beer-Lambert for
+// randomly placed opaque fibers), so σ = μ a = 2 N r_f / (π b), a = yarn.ply_half_width.
+float pbr_ply_density() {
+    float r_f = yarn.fiber_radius / max(yarn.yarn_scale, 1e-9);
+    return 2.0 * float(yarn.fibers_per_ply) * r_f / (FIBRA_PI * max(min(yarn.ellipse_short, yarn.ellipse_long), 1e-9));
+}
+
 // One light's reflected radiance per unit light colour: the shading model's diffuse and
 // specular terms, each scaled by its component switch.
-vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao, float multiple) {
+vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao) {
     if (use_pbr) {
         // One fiber's scattering as the path tracer's hair BSDF (Chiang et al. 2016, the same
         // FiberMaterial) under the light's irradiance π·light_color (`fibra reference`'s
-        // directional light), plus light scattered between fibers as a diffuse term.
+        // directional light), plus light scattered back between fibers as a diffuse term of
+        // the albedo the fiber material gives (Zinke et al. 2008's backscattering, pbr_between).
         vec3 single = chiang_fiber(T_shade, N, L, V, fiber_sigma_a_of(base));
-        return FIBRA_PI * single * specular_on + base * multiple * diffuse_cosine(L, N, T_shade, V) * diffuse_on;
+        return FIBRA_PI * single * specular_on + pbr_between * diffuse_cosine(L, N, T_shade, V) * diffuse_on;
     } else if (use_kajiya_kay) {
         vec2 kk = kajiya_kay(T_shade, L, V, 38.0);
         return base * kk.x * mix(1.0, ao, 0.5) * diffuse_on + vec3(0.6 * kk.y * specular_k / 0.2) * specular_on;
@@ -147,6 +162,14 @@ void main() {
         // the side of one thick cylinder.
         sub_pixel = 1.0;
     }
+    if (use_pbr) {
+        vec3 back;
+        fiber_albedos(fiber_sigma_a_of(base), dot(V, T_shade), pbr_albedo, back);
+        // Under an environment the lights keep the fitted constant × the yarn colour: the
+        // material's backscattering (local only: nothing of what passes through the shadowing
+        // yarns) left the knit swatch 29 % too dark there (FIDELITY.md).
+        pbr_between = env_light_count == 0 ? fiber_backscatter(pbr_albedo, back) : base * pbr_multiple_env;
+    }
     vec3 color;
     if (env_light_count == 0) {
         vec3 L = normalize(light_direction);
@@ -159,8 +182,14 @@ void main() {
         if (self_shadows_enabled) {
             visibility *= self_shadow(q, T, L, self_shadow_density);
         }
-        vec3 direct = light_color * light_response(L, N, T_shade, V, base, ao, pbr_multiple);
-        color = base * ambient_color * ao * ambient_on + direct * visibility;
+        vec3 direct = light_color * light_response(L, N, T_shade, V, base, ao);
+        // The physically based model's ambient: the constant surround (the path tracer's
+        // `constant` emitter) scattered by the fiber's own albedo and between fibers
+        // (shading.glsl fiber_ambient) over the share of the sphere its ply leaves open, not
+        // the yarn colour's Lambert term (a thin yarn passes on far more of the light from
+        // behind it than a semi-infinite fiber mass of that colour: FIDELITY.md).
+        vec3 ambient_albedo = use_pbr ? fiber_ambient(pbr_albedo, ao_enabled ? ply_sky_visibility(q, T, pbr_ply_density()) : 1.0) : base * ao;
+        color = ambient_albedo * ambient_color * ambient_on + direct * visibility;
     } else {
         // Where the fragment is in its yarn's cross-section, in yarn radii (ambient table).
         vec3 Ty = normalize(gs.yarn_tangent);
@@ -182,14 +211,28 @@ void main() {
         // The table's visibilities are of opaque fibers; what the fibers pass on between them
         // is added back by the multi-bounce fit (environment.glsl multi_bounce).
         vec3 a = (ao_enabled && ambient_table_enabled) ? multi_bounce(ambient_lookup(yarn_pos, Ty, N).g, base) : vec3(1.0);
-        color = base * sh9_irradiance(N) * a * ambient_on;
+        if (use_pbr) {
+            // The physically based model: the remainder's mean radiance over the sphere
+            // (env_sh[0] · Y_00, of irradiance / π), scattered by the fiber from every side as
+            // the classic light's constant surround (shading.glsl fiber_ambient).
+            vec3 mean_radiance = max(env_sh[0] * 0.282095, vec3(0.0));
+            // Its visible share: the ambient table's cosine visibilities about N and −N
+            // together cover the sphere (without the table, the ply's closed form).
+            float v_sky = 1.0;
+            if (ao_enabled) {
+                v_sky = ambient_table_enabled ? 0.5 * (ambient_lookup(yarn_pos, Ty, N).g + ambient_lookup(yarn_pos, Ty, -N).g) : ply_sky_visibility(q, T, pbr_ply_density());
+            }
+            color = fiber_ambient(pbr_albedo, v_sky) * mean_radiance * ambient_on;
+        } else {
+            color = base * sh9_irradiance(N) * a * ambient_on;
+        }
         for (int i = 0; i < env_light_count; i++) {
             vec3 L = env_light_direction[i];
             vec3 visibility = vec3(env_shadow_visibility(i, gs.position));
             if (self_shadows_enabled) {
                 visibility *= ambient_table_enabled ? multi_bounce(ambient_lookup(yarn_pos, Ty, L).r, base) : vec3(self_shadow(q, T, L, self_shadow_density));
             }
-            color += env_light_color[i] * light_response(L, N, T_shade, V, base, 1.0, pbr_multiple_env) * visibility;
+            color += env_light_color[i] * light_response(L, N, T_shade, V, base, 1.0) * visibility;
         }
     }
     frag_color = vec4(color, depth_only ? 1.0 : alpha);
