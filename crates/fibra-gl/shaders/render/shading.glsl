@@ -215,13 +215,12 @@ const float FIBER_ALBEDO_NODES[8] = float[8](0.0198550718, 0.1016667613, 0.23723
 const float FIBER_ALBEDO_WEIGHTS[8] = float[8](0.0506142681, 0.1111905172, 0.1568533229, 0.1813418917, 0.1813418917, 0.1568533229, 0.1111905172, 0.0506142681);
 
 // ∫ N_p(Δφ) dΔφ over |Δφ| < π/2: the logistic of scale s about Φ, trimmed to [−π, π] about
-// it (fiber_np), integrated by its CDF over the half circle's image, wrapped.
-float fiber_np_back(float phi, float s) {
+// it (fiber_np), integrated by its CDF over the half circle's image, wrapped; lo and hi are
+// the CDF at −π and π (the trimming, the same for every lobe).
+float fiber_np_back(float phi, float s, float lo, float hi) {
     phi = phi - FIBRA_TAU * floor((phi + FIBRA_PI) / FIBRA_TAU);
     float a = -0.5 * FIBRA_PI - phi;
     float b = 0.5 * FIBRA_PI - phi;
-    float lo = fiber_logistic_cdf(-FIBRA_PI, s);
-    float hi = fiber_logistic_cdf(FIBRA_PI, s);
     float v;
     if (a < -FIBRA_PI) {
         v = (fiber_logistic_cdf(b, s) - lo) + (hi - fiber_logistic_cdf(a + FIBRA_TAU, s));
@@ -241,6 +240,9 @@ void fiber_albedos(vec3 sigma_a, float sin_o, out vec3 albedo, out vec3 back) {
     float sin_t = sin_o / eta;
     float cos_t = sqrt(max(1.0 - sin_t * sin_t, 0.0));
     float eta_p = sqrt(max(eta * eta - sin_o * sin_o, 0.0)) / cos_o;
+    float s = fiber_s;
+    float lo = fiber_logistic_cdf(-FIBRA_PI, s);
+    float hi = fiber_logistic_cdf(FIBRA_PI, s);
     albedo = vec3(0.0);
     back = vec3(0.0);
     for (int i = 0; i < 8; ++i) {
@@ -256,7 +258,7 @@ void fiber_albedos(vec3 sigma_a, float sin_o, out vec3 albedo, out vec3 back) {
         vec3 a3 = a2 * f * tr / max(vec3(1.0) - tr * f, vec3(1e-4));
         float w = FIBER_ALBEDO_WEIGHTS[i];
         albedo += w * (f + a1 + a2 + a3);
-        back += w * (f * fiber_np_back(-2.0 * gamma_o, fiber_s) + a1 * fiber_np_back(2.0 * gamma_t - 2.0 * gamma_o + FIBRA_PI, fiber_s) + a2 * fiber_np_back(4.0 * gamma_t - 2.0 * gamma_o, fiber_s) + 0.5 * a3);
+        back += w * (f * fiber_np_back(-2.0 * gamma_o, s, lo, hi) + a1 * fiber_np_back(2.0 * gamma_t - 2.0 * gamma_o + FIBRA_PI, s, lo, hi) + a2 * fiber_np_back(4.0 * gamma_t - 2.0 * gamma_o, s, lo, hi) + 0.5 * a3);
     }
 }
 
@@ -283,21 +285,24 @@ vec3 fiber_ambient(vec3 albedo, float ao) {
 
 // The share of a uniform surround that reaches position q of a ply through the ply itself:
 // self_shadow's Beer-Lambert transmittance averaged over the sphere of directions, uniform
-// in cos θ about T (4 midpoint nodes in |cos θ|, each with both signs) and in azimuth (8):
-// the ply that dims the light in self_shadow hides the surround alike.
+// in cos θ about T (4 midpoint nodes in |cos θ|: ±cos θ cross the same chord) and in the
+// azimuth φ from q's direction across T (8 midpoint nodes on [0, π]: ±φ alike). With ρ = |q⊥|
+// self_shadow's chord is −ρ cos φ + √(ρ² cos² φ + 1 − |q|²), 1/sin θ longer in 3D: the ply that
+// dims the light in self_shadow hides the surround alike.
 float ply_sky_visibility(vec3 q, vec3 T, float sigma) {
-    vec3 b1 = normalize(abs(T.x) < 0.9 ? cross(T, vec3(1.0, 0.0, 0.0)) : cross(T, vec3(0.0, 1.0, 0.0)));
-    vec3 b2 = cross(T, b1);
+    float rho = length(q - dot(q, T) * T);
+    float r2 = min(dot(q, q), 1.0);
     float sum = 0.0;
     for (int i = 0; i < 4; ++i) {
         float c = (float(i) + 0.5) / 4.0;
-        float s = sqrt(1.0 - c * c);
+        float len = sqrt(1.0 - c * c);
         for (int j = 0; j < 8; ++j) {
-            float phi = FIBRA_TAU * (float(j) + 0.5) / 8.0;
-            vec3 w = s * (cos(phi) * b1 + sin(phi) * b2);
-            sum += self_shadow(q, T, w + c * T, sigma) + self_shadow(q, T, w - c * T, sigma);
+            float phi = FIBRA_PI * (float(j) + 0.5) / 8.0;
+            float d = rho * cos(phi);
+            float chord = -d + sqrt(max(d * d + 1.0 - r2, 0.0));
+            sum += exp(-sigma * min(chord / len, 4.0));
         }
     }
-    return sum / 64.0;
+    return sum / 32.0;
 }
 
