@@ -398,7 +398,7 @@ pub fn fiber_albedos(sigma_a: f32, eta: f32, s: f32, sin_o: f32) -> (f32, f32) {
 
 /// Light scattered back toward its side by the fibers behind a fiber, Zinke, Yuksel, Weber &
 /// Keyser, "Dual Scattering Approximation for Fast Multiple Scattering in Hair" (SIGGRAPH
-/// 2008), §4.2, the average backscattering attenuation A_b = A_1 + A_3: one backward
+/// 2008), their average backscattering attenuation A_b = A_1 + A_3: one backward
 /// scattering between an even number of forward ones, A_1 = a_b a_f² / (1 − a_f²), and three
 /// backward ones, A_3 = a_b³ a_f² / (1 − a_f²)³, a_f = albedo − a_b (the GLSL
 /// `fiber_backscatter`).

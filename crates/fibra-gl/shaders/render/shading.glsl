@@ -205,7 +205,7 @@ vec3 chiang_fiber(vec3 T, vec3 N, vec3 L, vec3 V, vec3 sigma_a) {
 // the fiber, h uniform in [−1, 1] (what a pixel shows of fibers narrower than it), at the
 // camera's longitudinal angle (sin θ_o = V·T). The backward albedo a_b is the share of it
 // that leaves on the incoming side, |Δφ| < π/2 (Zinke, Yuksel, Weber & Keyser, "Dual
-// Scattering Approximation for Fast Multiple Scattering in Hair", SIGGRAPH 2008, §4: a_b and
+// Scattering Approximation for Fast Multiple Scattering in Hair", SIGGRAPH 2008: a_b and
 // a_f = albedo − a_b): per lobe the trimmed logistic N_p integrated over that half circle in
 // closed form (fiber_np_back), the remainder A_3 (N = 1/2π) half. A_p is even in h and the
 // halves swap with h → −h alike, so the mean over [0, 1] by 8-point Gauss-Legendre
@@ -263,10 +263,10 @@ void fiber_albedos(vec3 sigma_a, float sin_o, out vec3 albedo, out vec3 back) {
 }
 
 // Light scattered back toward its side by the fibers behind a fiber, after Zinke et al. 2008
-// §4.2 (Eq. 11–12, the average backscattering attenuation): paths of one backward scattering
-// between an even number of forward ones, A_1 = a_b a_f² / (1 − a_f²), plus those of three
-// backward ones, A_3 = a_b³ a_f² / (1 − a_f²)³; a_f = albedo − a_b. The albedo of the
-// physically based model's between-fiber term (yarn.frag.glsl light_response).
+// (their average backscattering attenuation A_b, the local multiple scattering): paths of one
+// backward scattering between an even number of forward ones, A_1 = a_b a_f² / (1 − a_f²),
+// plus those of three backward ones, A_3 = a_b³ a_f² / (1 − a_f²)³; a_f = albedo − a_b. The
+// albedo of the physically based model's between-fiber term (yarn.frag.glsl light_response).
 vec3 fiber_backscatter(vec3 albedo, vec3 back) {
     vec3 af = max(albedo - back, vec3(0.0));
     vec3 d = max(vec3(1.0) - af * af, vec3(1e-4));
