@@ -173,9 +173,12 @@ fn fiber_diffuse_mean_is_the_lambert_term_averaged_over_a_fiber_width() {
     assert!(out[n - 1].abs() < 1e-5, "{}", out[n - 1]);
 }
 
-/// One vertex per case: the axis, light and camera directions, the tilts' mean and covariance
-/// in, `specular_over_tilts` out.
-const TILTS_VERTEX: &str = r#"#version 450 core
+/// A vertex stage of the tilt tests: one vertex per case, the axis, light and camera
+/// directions, the tilts' mean and covariance in, `mean_out` out, `main` as given.
+macro_rules! tilts_vertex {
+    ($main:literal) => {
+        concat!(
+            r#"#version 450 core
 #include "render/shading.glsl"
 layout(location = 0) in vec3 t_in;
 layout(location = 1) in vec3 l_in;
@@ -183,24 +186,26 @@ layout(location = 2) in vec3 v_in;
 layout(location = 3) in vec2 mean_in;
 layout(location = 4) in vec3 cov_in;
 out float mean_out;
-void main() {
+"#,
+            $main
+        )
+    };
+}
+
+/// `specular_over_tilts`, the closed form.
+const TILTS_VERTEX: &str = tilts_vertex!(
+    r#"void main() {
     mean_out = specular_over_tilts(normalize(t_in), normalize(l_in), normalize(v_in), 0.25, 0.2, tan(mean_in), cov_in);
     gl_Position = vec4(0.0, 0.0, 0.0, 1.0);
 }
-"#;
+"#
+);
 
-/// The same with cylinder_specular itself averaged over tilted tangents: a 2D Gauss-Hermite
-/// rule is replaced by a fine grid over ±4σ of the tilts' principal axes, weighted by the
-/// normal density (what the closed form stands for, with no linearization).
-const TILTS_GRID_VERTEX: &str = r#"#version 450 core
-#include "render/shading.glsl"
-layout(location = 0) in vec3 t_in;
-layout(location = 1) in vec3 l_in;
-layout(location = 2) in vec3 v_in;
-layout(location = 3) in vec2 mean_in;
-layout(location = 4) in vec3 cov_in;
-out float mean_out;
-void main() {
+/// cylinder_specular itself averaged over tilted tangents, over a fine grid of ±4σ along the
+/// tilts' principal axes weighted by the normal density (what the closed form stands for,
+/// with no linearization).
+const TILTS_GRID_VERTEX: &str = tilts_vertex!(
+    r#"void main() {
     vec3 T = normalize(t_in), L = normalize(l_in), V = normalize(v_in);
     vec3 W = normalize(V - dot(V, T) * T);
     vec3 X = cross(W, T);
@@ -224,7 +229,8 @@ void main() {
     mean_out = sum / wsum;
     gl_Position = vec4(0.0, 0.0, 0.0, 1.0);
 }
-"#;
+"#
+);
 
 #[test]
 fn specular_over_tilts_is_the_cylinder_specular_averaged_over_a_bundle_of_tilted_fibers() {
