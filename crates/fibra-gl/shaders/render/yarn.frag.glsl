@@ -72,8 +72,9 @@ vec3 T_axis = vec3(0.0, 0.0, 1.0);
 // blended in by how far its mip level averages them (sub_pixel). The axis's own highlight is
 // sharper and brighter than its fibers' (measured: the glove's grazing band, drawn by
 // whole-yarn ribbons, was +10 % too bright in specular). One lobe evaluation for every
-// fragment: llvmpipe runs both sides of a branch, and a second lobe for the blend cost +16 to
-// +27 % CPU per 1280×720 frame.
+// fragment, its parameters picked by selects: two lobes mixed by sub_pixel cost +16 to +27 %
+// process CPU per 1280×720 frame (noisy runs), one lobe +5.5 % of the shaders' instructions
+// per frame (callgrind, BENCHMARKS.md).
 float fragment_specular(vec3 T_shade, vec3 L, vec3 V) {
     float s = whole_yarn ? 1.0 : sub_pixel;
     // tan(s·δ̄) ≈ s·tan δ̄: the mean tilts are a few degrees.
