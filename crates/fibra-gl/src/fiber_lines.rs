@@ -33,7 +33,7 @@ use crate::shadow::ShadowMapArray;
 use crate::shadow::{LightView, ShadowMap};
 use crate::yarn_block::YarnBlock;
 use crate::yarn_renderer::{
-    ambient_texture, create_buffer, create_vertex_array, set_env_uniforms, yarn_defines,
+    ambient_texture, create_buffer, create_vertex_array, set_env_uniforms, yarn_defines_with,
     yarn_sources, AmbientImage, RenderSettings, AMBIENT_TABLE_UNIT, ENV_SHADOW_UNIT,
 };
 use crate::{GlError, Program, Stage};
@@ -203,14 +203,20 @@ pub fn strip_draws(n: usize, max: usize) -> Vec<(usize, usize)> {
 }
 
 /// Compile the reference pass: `render/lines.vert.glsl` with the yarn pass's geometry and
-/// fragment stages.
+/// fragment stages, able to draw `--pbr` too.
 pub fn lines_program(gl: &Arc<glow::Context>) -> Result<Program, GlError> {
+    lines_program_with(gl, true)
+}
+
+/// [`lines_program`], with the physically based model compiled in or not
+/// ([`crate::yarn_renderer::yarn_program_with`]).
+pub fn lines_program_with(gl: &Arc<glow::Context>, pbr: bool) -> Result<Program, GlError> {
     let stages = [
         (Stage::Vertex, "render/lines.vert.glsl"),
         (Stage::Geometry, "render/yarn.geom.glsl"),
         (Stage::Fragment, "render/yarn.frag.glsl"),
     ];
-    let defines = yarn_defines()
+    let defines = yarn_defines_with(pbr)
         .float("LINES_OFFSET_RANGE", OFFSET_RANGE)
         .float("LINES_YARN_OFFSET_RANGE", YARN_OFFSET_RANGE);
     Program::with_sources(gl, &yarn_sources(), &stages, &defines, None)

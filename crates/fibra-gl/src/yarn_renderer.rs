@@ -201,9 +201,30 @@ pub fn yarn_sources() -> ShaderSources {
     s
 }
 
-/// Compile the yarn pass; with `capture`, a vertex + tessellation program whose evaluation
-/// outputs are captured by transform feedback (for the GPU-vs-CPU parity tests).
+/// Compile the yarn pass, able to draw `--pbr` too; with `capture`, a vertex + tessellation
+/// program whose evaluation outputs are captured by transform feedback (for the GPU-vs-CPU
+/// parity tests).
 pub fn yarn_program(gl: &Arc<glow::Context>, capture: Option<&[&str]>) -> Result<Program, GlError> {
+    yarn_program_with(gl, capture, true)
+}
+
+/// [`yarn_defines`], with the `FIBRA_PBR` switch that compiles the physically based model in.
+pub fn yarn_defines_with(pbr: bool) -> ShaderDefines {
+    if pbr {
+        yarn_defines().flag("FIBRA_PBR")
+    } else {
+        yarn_defines()
+    }
+}
+
+/// [`yarn_program`], with the physically based model compiled in or not: a program without it
+/// is leaner (llvmpipe runs the `--pbr` terms behind their uniform switch otherwise) and
+/// refuses settings that ask for `--pbr`.
+pub fn yarn_program_with(
+    gl: &Arc<glow::Context>,
+    capture: Option<&[&str]>,
+    pbr: bool,
+) -> Result<Program, GlError> {
     let mut stages = vec![
         (Stage::Vertex, "render/yarn.vert.glsl"),
         (Stage::TessControl, "render/yarn.tesc.glsl"),
@@ -213,7 +234,23 @@ pub fn yarn_program(gl: &Arc<glow::Context>, capture: Option<&[&str]>) -> Result
         stages.push((Stage::Geometry, "render/yarn.geom.glsl"));
         stages.push((Stage::Fragment, "render/yarn.frag.glsl"));
     }
-    Program::with_sources(gl, &yarn_sources(), &stages, &yarn_defines(), capture)
+    Program::with_sources(
+        gl,
+        &yarn_sources(),
+        &stages,
+        &yarn_defines_with(pbr),
+        capture,
+    )
+}
+
+/// The error for settings that ask for `--pbr` of a program built without it.
+pub fn check_pbr(program: &Program, s: &RenderSettings) -> Result<(), GlError> {
+    if s.pbr && !program.has_uniform("use_pbr") {
+        return Err(GlError::InvalidArgument(
+            "--pbr asked of a yarn program built without it (yarn_program_with(.., true))".into(),
+        ));
+    }
+    Ok(())
 }
 
 /// GPU objects of one cloth and the programs that draw it.
@@ -904,6 +941,7 @@ pub fn gpu_bytes(data: &YarnData, core_width: u32, core_height: u32, curves: u32
 /// and the exact-geometry pass ([`crate::fiber_lines`]) read: which fibers show, ribbon width,
 /// light, shading model and its constants, AO, self-shadows, colour mode.
 pub fn set_shading_uniforms(program: &Program, s: &RenderSettings) -> Result<(), GlError> {
+    check_pbr(program, s)?;
     let flag = |b: bool| b as i32;
     let set = |name: &str, v: crate::UniformValue| program.set_uniform_if_used(name, v);
     set("show_core", flag(s.show_core).into())?;

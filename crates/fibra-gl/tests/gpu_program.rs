@@ -215,3 +215,23 @@ fn std140_layout_check_accepts_the_right_offsets_and_names_wrong_ones() {
         Err(GlError::BlockNotFound(_))
     ));
 }
+
+#[test]
+fn a_yarn_program_without_the_physically_based_model_refuses_pbr_settings() {
+    use fibra_gl::yarn_renderer::{check_pbr, yarn_program_with};
+    use fibra_gl::RenderSettings;
+    let Some((_ctx, gl)) = context() else { return };
+    let pbr = RenderSettings {
+        pbr: true,
+        ..RenderSettings::default()
+    };
+    let simple = RenderSettings::default();
+    let lean = yarn_program_with(&gl, None, false).unwrap();
+    let full = yarn_program_with(&gl, None, true).unwrap();
+    // The lean program holds none of --pbr's switch; the full one does.
+    assert!(!lean.has_uniform("use_pbr") && full.has_uniform("use_pbr"));
+    let err = check_pbr(&lean, &pbr).unwrap_err().to_string();
+    assert!(err.contains("--pbr"), "{err}");
+    assert!(check_pbr(&lean, &simple).is_ok());
+    assert!(check_pbr(&full, &pbr).is_ok());
+}

@@ -26,7 +26,15 @@ uniform float specular_k;
 uniform float specular_beta;
 uniform bool self_shadows_enabled;
 uniform float self_shadow_density; // σ per ply radius
+// --pbr's terms are compiled only into the program built with FIBRA_PBR (yarn_program_with):
+// llvmpipe runs the body of an `if (use_pbr)` whatever the uniform says (measured with
+// callgrind, BENCHMARKS.md: the default shading paid +16 % of its shaders' instructions for
+// the fiber albedos alone; without any --pbr code it runs 25 % fewer than before).
+#ifdef FIBRA_PBR
 uniform bool use_pbr;
+#else
+const bool use_pbr = false;
+#endif
 uniform float pbr_multiple_env;       // the between-fiber albedo × the yarn colour under an environment
 uniform bool depth_only;             // the shadow-map pass: coverage only
 uniform int color_mode;                // 0 yarn colour, 1 by fiber type, 2 by ply, 3 by LOD

@@ -12,7 +12,7 @@ use anyhow::{bail, Context, Result};
 use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
 use fibra_gl::frame::{bind_and_clear, new_target_as, FrameSize};
 use fibra_gl::yarn_block::max_real_fibers_per_ply;
-use fibra_gl::yarn_renderer::yarn_program;
+use fibra_gl::yarn_renderer::yarn_program_with;
 use fibra_gl::{Camera, ColorFormat, CoreImages, Framing, GlError, OffscreenTarget};
 use fibra_gl::{Queries, RenderSettings, YarnRenderer};
 use fibra_model::cloth::{Cloth, ClothOptions};
@@ -475,7 +475,13 @@ pub fn render_with<T>(
         normal_depth_coverage: &core.normal_depth_coverage,
         direction_radial: &core.direction_radial,
     };
-    let mut renderer = YarnRenderer::new(&gl, cloth, core_img, colors, yarn_program(&gl, None)?)?;
+    let mut renderer = YarnRenderer::new(
+        &gl,
+        cloth,
+        core_img,
+        colors,
+        yarn_program_with(&gl, None, view.pbr)?,
+    )?;
     let environment = view.light_env.split(up)?;
     if environment.is_some() {
         upload_ambient_table(&mut renderer, cloth)?;

@@ -7,7 +7,7 @@
 use super::lines::{sweep, SweepStats};
 use crate::cmd::render::{with_ambient_image, ViewArgs};
 use anyhow::Result;
-use fibra_gl::fiber_lines::{lines_program, FiberLines};
+use fibra_gl::fiber_lines::{lines_program_with, FiberLines};
 use fibra_gl::frame::{bind_and_clear, new_target_as, FrameSize};
 use fibra_gl::{Camera, ColorFormat, GlError, OffscreenTarget, RenderSettings};
 use fibra_model::cloth::Cloth;
@@ -49,7 +49,7 @@ pub fn render_exact_as<T>(
     view.validate()?;
     let ctx = fibra_headless::HeadlessContext::new()?;
     let gl = ctx.gl_arc();
-    let mut pass = FiberLines::new(&gl, cloth, colors, lines_program(&gl)?)?;
+    let mut pass = FiberLines::new(&gl, cloth, colors, lines_program_with(&gl, view.pbr)?)?;
     let environment = view.light_env.split(up)?;
     if environment.is_some() {
         with_ambient_image(cloth, |img| pass.set_ambient_table(img))?;
