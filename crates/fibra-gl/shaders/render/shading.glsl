@@ -25,7 +25,8 @@ float cylinder_specular(vec3 T, vec3 L, vec3 V, float k, float beta) {
 // cos(φ/2) is T_m's (second order in ε).
 float specular_over_tilts(vec3 T, vec3 L, vec3 V, float k, float beta, vec2 tan_mean, vec3 cov) {
     // No branch (llvmpipe would run both sides): a camera along the axis is clamped.
-    vec3 W0 = (V - dot(V, T) * T) / max(length(V - dot(V, T) * T), 1e-5);
+    vec3 w0 = V - dot(V, T) * T;
+    vec3 W0 = w0 / max(length(w0), 1e-5);
     vec3 Tm = normalize(T + tan_mean.x * cross(W0, T) + tan_mean.y * W0);
     float sin_l = clamp(dot(L, Tm), -1.0, 1.0);
     float sin_v = clamp(dot(V, Tm), -1.0, 1.0);

@@ -66,13 +66,6 @@ float diffuse_cosine(vec3 L, vec3 N, vec3 T_shade, vec3 V) {
     return sub_pixel > 0.0 ? mix(direct, fiber_diffuse_mean(T_shade, L, V), sub_pixel) : direct;
 }
 
-// Set in main for a whole-yarn ribbon: its pixel shows the fibers seen first of the yarn, whose
-// tangents are turned from the yarn's axis by the ply and fiber twists.
-bool whole_yarn = false;
-// The ribbon's own axis (a core's: its ply's center line; a whole-yarn ribbon's: the yarn's).
-// Set in main.
-vec3 T_axis = vec3(0.0, 0.0, 1.0);
-
 // The simple model's specular of the fragment, over the spread of the fibers it stands for: a
 // real fiber or a resolved core texel (sub_pixel = 0) at its own tangent with no spread; a
 // whole-yarn ribbon over the tilts of the yarn's visible fibers about its axis; a sub-pixel
@@ -84,6 +77,10 @@ vec3 T_axis = vec3(0.0, 0.0, 1.0);
 // process CPU per 1280×720 frame (noisy runs), one lobe +5.5 % of the shaders' instructions
 // per frame (callgrind, BENCHMARKS.md).
 float fragment_specular(vec3 T_shade, vec3 L, vec3 V) {
+    // A whole-yarn ribbon's pixel shows the fibers seen first of the yarn; the ribbon's own
+    // axis is a core's ply center line or a whole-yarn ribbon's yarn axis.
+    bool whole_yarn = gs.kind > 3.5;
+    vec3 T_axis = normalize(gs.tangent);
     float s = whole_yarn ? 1.0 : sub_pixel;
     // tan(s·δ̄) ≈ s·tan δ̄: the mean tilts are a few degrees.
     vec2 tan_mean = whole_yarn ? yarn_visible_tilt_tan_mean : ply_visible_tilt_tan_mean;
@@ -128,7 +125,6 @@ void main() {
     }
     vec3 V = normalize(camera_position - gs.position);
     vec3 T = normalize(gs.tangent);
-    T_axis = T;
     vec3 S = normalize(gs.side);
     vec3 W = normalize(V - dot(V, T) * T); // ribbon normal, toward the camera
     float v = clamp(gs.uv.y, -1.0, 1.0);
@@ -196,7 +192,6 @@ void main() {
         // neighbouring yarns leave visible (the side facing up and out at grazing views) as
         // the side of one thick cylinder.
         sub_pixel = 1.0;
-        whole_yarn = true;
     }
     if (use_pbr) {
         vec3 back;
@@ -246,7 +241,8 @@ void main() {
         // The SH remainder's irradiance at N, through the fiber-level ambient table.
         // The table's visibilities are of opaque fibers; what the fibers pass on between them
         // is added back by the multi-bounce fit (environment.glsl multi_bounce).
-        vec3 a = (ao_enabled && ambient_table_enabled) ? multi_bounce(ambient_lookup(yarn_pos, Ty, N).g, base) : vec3(1.0);
+        bool table = ao_enabled && ambient_table_enabled;
+        float table_n = table ? ambient_lookup(yarn_pos, Ty, N).g : 1.0;
         if (use_pbr) {
             // The physically based model: the remainder's mean radiance over the sphere
             // (env_sh[0] · Y_00, of irradiance / π), scattered by the fiber from every side as
@@ -256,10 +252,11 @@ void main() {
             // together cover the sphere (without the table, the ply's closed form).
             float v_sky = 1.0;
             if (ao_enabled) {
-                v_sky = ambient_table_enabled ? 0.5 * (ambient_lookup(yarn_pos, Ty, N).g + ambient_lookup(yarn_pos, Ty, -N).g) : ply_sky_visibility(q, T, pbr_ply_density());
+                v_sky = ambient_table_enabled ? 0.5 * (table_n + ambient_lookup(yarn_pos, Ty, -N).g) : ply_sky_visibility(q, T, pbr_ply_density());
             }
             color = fiber_ambient(pbr_albedo, v_sky) * mean_radiance * ambient_on;
         } else {
+            vec3 a = table ? multi_bounce(table_n, base) : vec3(1.0);
             color = base * sh9_irradiance(N) * a * ambient_on;
         }
         for (int i = 0; i < env_light_count; i++) {
