@@ -186,6 +186,39 @@ float fiber_fresnel(float cos_i, float eta) {
     return 0.5 * (rs * rs + rp * rp);
 }
 
+// Where a ray that meets the fiber at h = sin γ_o goes, and how much of it each lobe carries
+// (Chiang et al. 2016 §4: γ_t from the modified index η' of Bravais, the path's transmittance
+// T through the fiber's absorption σ_a, Fresnel's F at the surface; A_0 = F,
+// A_1 = (1 − F)² T, A_2 = A_1 T F, A_3 = A_2 F T / (1 − T F)), at the camera's longitudinal
+// angle (sin_o = V·T, cos_o). Shared by chiang_fiber and fiber_albedos; fibra-model
+// material.rs `fiber_albedos_at` computes the same per channel.
+struct FiberAttenuation {
+    float gamma_o;
+    float gamma_t;
+    float f;   // A_0
+    vec3 a1;
+    vec3 a2;
+    vec3 a3;
+};
+
+FiberAttenuation fiber_attenuation(float h, float sin_o, float cos_o, vec3 sigma_a) {
+    float eta = fiber_eta;
+    float sin_t = sin_o / eta;
+    float cos_t = sqrt(max(1.0 - sin_t * sin_t, 0.0));
+    float eta_p = sqrt(max(eta * eta - sin_o * sin_o, 0.0)) / max(cos_o, 1e-4);
+    float sin_gt = h / eta_p;
+    float cos_gt = sqrt(max(1.0 - sin_gt * sin_gt, 0.0));
+    FiberAttenuation a;
+    a.gamma_o = asin(h);
+    a.gamma_t = asin(clamp(sin_gt, -1.0, 1.0));
+    vec3 tr = exp(-sigma_a * (2.0 * cos_gt / max(cos_t, 1e-4)));
+    a.f = fiber_fresnel(cos_o * sqrt(max(1.0 - h * h, 0.0)), eta);
+    a.a1 = (1.0 - a.f) * (1.0 - a.f) * tr;
+    a.a2 = a.a1 * tr * a.f;
+    a.a3 = a.a2 * a.f * tr / max(vec3(1.0) - tr * a.f, vec3(1e-4));
+    return a;
+}
+
 // The BSDF value times the cosine term (what Mitsuba's `hair` eval returns): the radiance
 // toward V is this × the irradiance from L. T: fiber axis; N: shading normal (sets h).
 vec3 chiang_fiber(vec3 T, vec3 N, vec3 L, vec3 V, vec3 sigma_a) {
@@ -204,20 +237,13 @@ vec3 chiang_fiber(vec3 T, vec3 N, vec3 L, vec3 V, vec3 sigma_a) {
     // Azimuths in the (Z, Y) plane: the camera at 0.
     float phi_i = atan(dot(L, Y), dot(L, Z));
     float dphi = phi_i;
-    float gamma_o = asin(h);
-    float eta = fiber_eta;
-    float sin_t = sin_o / eta;
-    float cos_t = sqrt(max(1.0 - sin_t * sin_t, 0.0));
-    float eta_p = sqrt(max(eta * eta - sin_o * sin_o, 0.0)) / max(cos_o, 1e-4);
-    float sin_gt = h / eta_p;
-    float cos_gt = sqrt(max(1.0 - sin_gt * sin_gt, 0.0));
-    float gamma_t = asin(clamp(sin_gt, -1.0, 1.0));
-    vec3 tr = exp(-sigma_a * (2.0 * cos_gt / max(cos_t, 1e-4)));
-    float f = fiber_fresnel(cos_o * sqrt(max(1.0 - h * h, 0.0)), eta);
-    vec3 a0 = vec3(f);
-    vec3 a1 = (1.0 - f) * (1.0 - f) * tr;
-    vec3 a2 = a1 * tr * f;
-    vec3 a3 = a2 * f * tr / max(vec3(1.0) - tr * f, vec3(1e-4));
+    FiberAttenuation at = fiber_attenuation(h, sin_o, cos_o, sigma_a);
+    float gamma_o = at.gamma_o;
+    float gamma_t = at.gamma_t;
+    vec3 a0 = vec3(at.f);
+    vec3 a1 = at.a1;
+    vec3 a2 = at.a2;
+    vec3 a3 = at.a3;
     float s2a = sin(fiber_tilt), c2a = cos(fiber_tilt);
     float s2a1 = 2.0 * c2a * s2a, c2a1 = c2a * c2a - s2a * s2a;
     float s2a2 = 2.0 * c2a1 * s2a1, c2a2 = c2a1 * c2a1 - s2a1 * s2a1;
@@ -271,26 +297,19 @@ float fiber_np_back(float phi, float s, float lo, float hi) {
 void fiber_albedos(vec3 sigma_a, float sin_o, out vec3 albedo, out vec3 back) {
     sin_o = clamp(sin_o, -0.999, 0.999);
     float cos_o = sqrt(1.0 - sin_o * sin_o);
-    float eta = fiber_eta;
-    float sin_t = sin_o / eta;
-    float cos_t = sqrt(max(1.0 - sin_t * sin_t, 0.0));
-    float eta_p = sqrt(max(eta * eta - sin_o * sin_o, 0.0)) / cos_o;
     float s = fiber_s;
     float lo = fiber_logistic_cdf(-FIBRA_PI, s);
     float hi = fiber_logistic_cdf(FIBRA_PI, s);
     albedo = vec3(0.0);
     back = vec3(0.0);
     for (int i = 0; i < 8; ++i) {
-        float h = FIBER_ALBEDO_NODES[i];
-        float gamma_o = asin(h);
-        float sin_gt = h / eta_p;
-        float cos_gt = sqrt(max(1.0 - sin_gt * sin_gt, 0.0));
-        float gamma_t = asin(clamp(sin_gt, -1.0, 1.0));
-        vec3 tr = exp(-sigma_a * (2.0 * cos_gt / max(cos_t, 1e-4)));
-        float f = fiber_fresnel(cos_o * sqrt(max(1.0 - h * h, 0.0)), eta);
-        vec3 a1 = (1.0 - f) * (1.0 - f) * tr;
-        vec3 a2 = a1 * tr * f;
-        vec3 a3 = a2 * f * tr / max(vec3(1.0) - tr * f, vec3(1e-4));
+        FiberAttenuation at = fiber_attenuation(FIBER_ALBEDO_NODES[i], sin_o, cos_o, sigma_a);
+        float gamma_o = at.gamma_o;
+        float gamma_t = at.gamma_t;
+        float f = at.f;
+        vec3 a1 = at.a1;
+        vec3 a2 = at.a2;
+        vec3 a3 = at.a3;
         float w = FIBER_ALBEDO_WEIGHTS[i];
         albedo += w * (f + a1 + a2 + a3);
         back += w * (f * fiber_np_back(-2.0 * gamma_o, s, lo, hi) + a1 * fiber_np_back(2.0 * gamma_t - 2.0 * gamma_o + FIBRA_PI, s, lo, hi) + a2 * fiber_np_back(4.0 * gamma_t - 2.0 * gamma_o, s, lo, hi) + 0.5 * a3);
