@@ -410,6 +410,8 @@ impl FiberLines {
     fn set_shading(&self, s: &RenderSettings, shadow: Option<&FiberShadow>) -> Result<(), GlError> {
         let flag = |b: bool| b as i32;
         crate::yarn_renderer::set_shading_uniforms(&self.program, s)?;
+        self.program
+            .set_uniform_if_used("pbr_ply_density", self.block.ply_optical_density())?;
         self.set("depth_only", 0)?;
         let light_map = shadow.and_then(|sh| match &sh.maps {
             ShadowMaps::Light(m) => Some((sh, m)),

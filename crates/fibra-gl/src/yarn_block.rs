@@ -113,9 +113,49 @@ impl YarnBlock {
     }
 }
 
+impl YarnBlock {
+    /// The ply's optical density for the physically based model's surround, per ply
+    /// half-width (self_shadow's unit), from the yarn model instead of the fitted
+    /// self_shadow_density: N fibers of radius r_f spread over the ply's elliptic
+    /// cross-section (area π a b) stop rays across them at μ = N · 2 r_f / (π a b) (each
+    /// fiber's shadow is 2 r_f wide; Beer-Lambert for randomly placed opaque fibers), so
+    /// σ = μ a = 2 N r_f / (π b), a = the ply's half-width, b its shorter semi-axis. The
+    /// shaders' `pbr_ply_density` uniform (yarn.frag.glsl), set once per draw.
+    pub fn ply_optical_density(&self) -> f32 {
+        let r_f = self.fiber_radius / self.yarn_scale.max(1e-9);
+        let b = self.ellipse_short.min(self.ellipse_long).max(1e-9);
+        2.0 * self.fibers_per_ply as f32 * r_f / (std::f32::consts::PI * b)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ply_optical_density_follows_the_fibers_in_a_ply() {
+        let pts: Vec<[f32; 3]> = (0..4).map(|i| [i as f32 * 0.3, 0.0, 0.0]).collect();
+        let p = fibra_model::presets::preset("cotton1").unwrap();
+        let cloth = |p: fibra_model::params::YarnParams| {
+            Cloth::new(
+                &[(false, &pts[..])],
+                p,
+                &fibra_model::cloth::ClothOptions::default(),
+            )
+            .unwrap()
+        };
+        let base = YarnBlock::new(&cloth(p.clone())).ply_optical_density();
+        // cotton1: 75 fibers of radius 0.0012 over a ply whose short semi-axis is 0.0200.
+        assert!(
+            (base - 2.0 * 75.0 * 0.0012 / (std::f32::consts::PI * 0.0200419)).abs() < 1e-3 * base
+        );
+        let mut thick = p.clone();
+        thick.fiber_radius *= 2.0;
+        let mut sparse = p;
+        sparse.fibers_per_ply /= 3;
+        assert!(YarnBlock::new(&cloth(thick)).ply_optical_density() > 1.9 * base);
+        assert!(YarnBlock::new(&cloth(sparse)).ply_optical_density() < 0.4 * base);
+    }
 
     #[test]
     fn glsl_declaration_lists_every_field_in_order() {

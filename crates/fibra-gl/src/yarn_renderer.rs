@@ -815,6 +815,8 @@ impl YarnRenderer {
             self.set(&format!("ply_visible_depth[{i}]"), *d)?;
         }
         set_shading_uniforms(&self.program, s)?;
+        self.program
+            .set_uniform_if_used("pbr_ply_density", self.block.ply_optical_density())?;
         for (unit, name) in [
             "fiber_table",
             "period_table",

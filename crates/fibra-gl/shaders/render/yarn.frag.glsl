@@ -90,14 +90,9 @@ float fragment_specular(vec3 T_shade, vec3 L, vec3 V) {
 }
 
 // The ply's optical density for the physically based model's surround, per ply half-width
-// (self_shadow's unit), from the yarn model instead of the fitted self_shadow_density: N
-// fibers of radius r_f spread over the ply's elliptic cross-section (area π a b) stop rays
-// across them at μ = N · 2 r_f / (π a b) (each fiber's shadow is 2 r_f wide; Beer-Lambert for
-// randomly placed opaque fibers), so σ = μ a = 2 N r_f / (π b), a = yarn.ply_half_width.
-float pbr_ply_density() {
-    float r_f = yarn.fiber_radius / max(yarn.yarn_scale, 1e-9);
-    return 2.0 * float(yarn.fibers_per_ply) * r_f / (FIBRA_PI * max(min(yarn.ellipse_short, yarn.ellipse_long), 1e-9));
-}
+// (self_shadow's unit): 2 N r_f / (π b) from the yarn model (Rust: YarnBlock::ply_optical_density,
+// which says why), set once per draw.
+uniform float pbr_ply_density;
 
 // One light's reflected radiance per unit light colour: the shading model's diffuse and
 // specular terms, each scaled by its component switch.
@@ -219,7 +214,7 @@ void main() {
         // (shading.glsl fiber_ambient) over the share of the sphere its ply leaves open, not
         // the yarn colour's Lambert term (a thin yarn passes on far more of the light from
         // behind it than a semi-infinite fiber mass of that colour: FIDELITY.md).
-        vec3 ambient_albedo = use_pbr ? fiber_ambient(pbr_albedo, ao_enabled ? ply_sky_visibility(q, T, pbr_ply_density()) : 1.0) : base * ao;
+        vec3 ambient_albedo = use_pbr ? fiber_ambient(pbr_albedo, ao_enabled ? ply_sky_visibility(q, T, pbr_ply_density) : 1.0) : base * ao;
         color = ambient_albedo * ambient_color * ambient_on + direct * visibility;
     } else {
         // Where the fragment is in its yarn's cross-section, in yarn radii (ambient table).
@@ -252,7 +247,7 @@ void main() {
             // together cover the sphere (without the table, the ply's closed form).
             float v_sky = 1.0;
             if (ao_enabled) {
-                v_sky = ambient_table_enabled ? 0.5 * (table_n + ambient_lookup(yarn_pos, Ty, -N).g) : ply_sky_visibility(q, T, pbr_ply_density());
+                v_sky = ambient_table_enabled ? 0.5 * (table_n + ambient_lookup(yarn_pos, Ty, -N).g) : ply_sky_visibility(q, T, pbr_ply_density);
             }
             color = fiber_ambient(pbr_albedo, v_sky) * mean_radiance * ambient_on;
         } else {
