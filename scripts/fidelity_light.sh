@@ -12,10 +12,17 @@
 # --trellis adds the trellis middle view (openwork_trellis_pattern.bcc from FIBRA_DATA, default
 # ../shared/data; --zoom 0.0913) under the environment only: about 15 minutes more here (the
 # exact --pbr pass draws 28.7 M segments into eight shadow layers; Mitsuba loads 1.3 GB).
+# --views LIST adds views of scripts/fidelity.sh under the environment only, with its framing
+# (comma-separated: trellis_close, trellis_middle, trellis_far, glove_middle, glove_far,
+# alien_middle, alien_far; the trellis zooms by the yarn's width on screen as fidelity.sh,
+# 0.0329 / 0.1096 at 160 px; glove middle --zoom 0.2, alien middle 0.17, far: the whole model).
+# Expensive: the exact --pbr pass took 4-14 min per trellis / glove view here, longer for the
+# alien sweater (306 M vertices).
 #   scripts/fidelity_light.sh [--out DIR] [--spp N] [--size WxH] [--env SPEC] [--trellis]
+#                             [--views LIST]
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
-OUT="$ROOT/target/fidelity/light"; SPP=64; W=160; H=120; ENV=builtin:studio; TRELLIS=0
+OUT="$ROOT/target/fidelity/light"; SPP=64; W=160; H=120; ENV=builtin:studio; TRELLIS=0; VIEWS=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --out) OUT="$2"; shift ;;
@@ -23,13 +30,41 @@ while [ $# -gt 0 ]; do
         --size) W="${2%x*}"; H="${2#*x}"; shift ;;
         --env) ENV="$2"; shift ;;
         --trellis) TRELLIS=1 ;;
-        *) echo "usage: $0 [--out DIR] [--spp N] [--size WxH] [--env SPEC] [--trellis]" >&2; exit 2 ;;
+        --views) VIEWS="$2"; shift ;;
+        *) echo "usage: $0 [--out DIR] [--spp N] [--size WxH] [--env SPEC] [--trellis] [--views LIST]" >&2; exit 2 ;;
     esac
     shift
 done
-TRELLIS_BCC="${FIBRA_DATA:-$ROOT/../shared/data}/bcc/openwork_trellis_pattern.bcc"
+BCC="${FIBRA_DATA:-$ROOT/../shared/data}/bcc"
+TRELLIS_BCC="$BCC/openwork_trellis_pattern.bcc"
 if [ "$TRELLIS" = 1 ] && [ ! -f "$TRELLIS_BCC" ]; then
     echo "error: --trellis: $TRELLIS_BCC not found (set FIBRA_DATA)" >&2; exit 1
+fi
+# scripts/fidelity.sh's trellis zoom: the yarn (0.18 units) PX pixels wide at W.
+zoom() { awk -v w="$W" -v px="$1" 'BEGIN { printf "%.4f", w * 0.18 / (px * 21.9) }'; }
+# view_args NAME: the model and framing of a --views entry (one per line).
+view_args() {
+    case "$1" in
+        trellis_close) printf '%s\n' "$TRELLIS_BCC" --zoom "$(zoom 40)" ;;
+        trellis_middle) printf '%s\n' "$TRELLIS_BCC" --zoom "$(zoom 12)" ;;
+        trellis_far) printf '%s\n' "$TRELLIS_BCC" ;;
+        glove_middle) printf '%s\n' "$BCC/glove.bcc" --zoom 0.2 ;;
+        glove_far) printf '%s\n' "$BCC/glove.bcc" ;;
+        alien_middle) printf '%s\n' "$BCC/alien_sweater.bcc" --zoom 0.17 ;;
+        alien_far) printf '%s\n' "$BCC/alien_sweater.bcc" ;;
+        *) return 1 ;;
+    esac
+}
+EXTRA=()
+if [ -n "$VIEWS" ]; then
+    IFS=, read -r -a EXTRA <<< "$VIEWS"
+    for v in "${EXTRA[@]}"; do
+        if ! mapfile -t args < <(view_args "$v") || [ "${#args[@]}" = 0 ]; then
+            echo "error: --views: unknown view '$v' (trellis_close, trellis_middle, trellis_far, glove_middle, glove_far, alien_middle, alien_far)" >&2
+            exit 2
+        fi
+        [ -f "${args[0]}" ] || { echo "error: --views $v: ${args[0]} not found (set FIBRA_DATA)" >&2; exit 1; }
+    done
 fi
 mkdir -p "$OUT"
 FIBRA="${FIBRA:-$ROOT/target/release/fibra}"
@@ -46,11 +81,15 @@ c() { "$FIBRA" compare "$1" "$2" 2> /dev/null; }
 printf 'scene\tlight\tpt_secs\tpt16_vs_pt\texact\texact_pbr\trt\trt_pbr\n'
 SCENES=(cotton1 cotton2 polyester1 rayon1 rayon2 rayon3 rayon4 silk1 silk2 swatch)
 [ "$TRELLIS" = 1 ] && SCENES+=(trellis_middle)
+SCENES+=("${EXTRA[@]/#/view:}")
 for sc in "${SCENES[@]}"; do
     LIGHTS=(classic env)
     case "$sc" in
         swatch) M=("$OUT/knit.bcc") ;;
         trellis_middle) M=("$TRELLIS_BCC" --zoom 0.0913); LIGHTS=(env) ;;
+        view:*) sc="${sc#view:}"; mapfile -t M < <(view_args "$sc"); LIGHTS=(env)
+            # not the --trellis row's folder: that view is framed at --zoom 0.0913
+            [ "$sc" = trellis_middle ] && sc=trellis_middle_fidelity ;;
         *) M=("$OUT/straight.txt" --yarn "$sc" --yarn-radius 0.1) ;;
     esac
     d="$OUT/$sc"; mkdir -p "$d"
