@@ -16,8 +16,8 @@
 # (comma-separated: trellis_close, trellis_middle, trellis_far, glove_middle, glove_far,
 # alien_middle, alien_far; the trellis zooms by the yarn's width on screen as fidelity.sh,
 # 0.0329 / 0.1096 at 160 px; glove middle --zoom 0.2, alien middle 0.17, far: the whole model).
-# Expensive: the exact --pbr pass took 4-14 min per trellis / glove view here, longer for the
-# alien sweater (306 M vertices).
+# Expensive: the exact --pbr pass took 4-31 min per trellis / glove view on 2 cores; the alien
+# sweater's path trace (323 M vertices) needs more than the 23 GB of memory that machine has.
 #   scripts/fidelity_light.sh [--out DIR] [--spp N] [--size WxH] [--env SPEC] [--trellis]
 #                             [--views LIST]
 set -euo pipefail
