@@ -349,7 +349,7 @@ fn light_section(ui: &mut egui::Ui, s: &mut UiState, out: &mut Vec<Action>) {
     });
 }
 
-/// Level-of-detail thresholds, the light, and the colour mode.
+/// Level-of-detail thresholds, the classic light's direction, and the colour mode.
 fn detail_and_light(ui: &mut egui::Ui, st: &mut RenderSettings) {
     if st.self_shadows {
         ui.add(
@@ -367,16 +367,20 @@ fn detail_and_light(ui: &mut egui::Ui, st: &mut RenderSettings) {
             .logarithmic(true)
             .text("segment px"),
     );
-    ui.label("light direction (world x, y, z)");
-    ui.horizontal(|ui| {
-        for c in 0..3 {
-            ui.add(
-                egui::DragValue::new(&mut st.light_direction[c])
-                    .speed(0.01)
-                    .range(-1.0..=1.0),
-            );
-        }
-    });
+    // The classic light's direction only: an environment replaces that light (its lights come
+    // from the image, turned by the rotation slider), so the field would change nothing.
+    if st.environment.is_none() {
+        ui.label("light direction (world x, y, z)");
+        ui.horizontal(|ui| {
+            for c in 0..3 {
+                ui.add(
+                    egui::DragValue::new(&mut st.light_direction[c])
+                        .speed(0.01)
+                        .range(-1.0..=1.0),
+                );
+            }
+        });
+    }
     ui.label("colour by");
     ui.horizontal_wrapped(|ui| {
         ui.radio_value(&mut st.color_mode, 0, "yarn");
@@ -479,4 +483,77 @@ pub fn overlay(ctx: &egui::Context, st: &Stats) {
                 ui.small(&st.renderer);
             });
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(env_spec: &str) -> UiState {
+        let mut settings = RenderSettings::default();
+        if !env_spec.is_empty() {
+            let env = fibra_light::Environment::from_spec(env_spec).expect("built-in environment");
+            settings.environment =
+                Some(fibra_light::split(&env, 8, fibra_light::world_from_env(1)));
+        }
+        UiState {
+            setup: YarnSetup::default(),
+            settings,
+            colors: vec![[0.78, 0.33, 0.18]],
+            model_text: String::new(),
+            yarn_text: String::new(),
+            vsync: true,
+            continuous: false,
+            show_panel: true,
+            shot_window_size: true,
+            shot_size: (640, 480),
+            message: None,
+            player: None,
+            record_path: String::new(),
+            recording: None,
+            env_spec: env_spec.to_string(),
+            env_file: String::new(),
+            env_rotate: 0.0,
+            env_scale: 1.0,
+            env_lights: 8,
+        }
+    }
+
+    /// Every text the panel paints in one frame (a screen tall enough that nothing scrolls
+    /// out of view, as labels outside the clip rectangle are not painted).
+    fn panel_texts(s: &mut UiState) -> Vec<String> {
+        let ctx = egui::Context::default();
+        let input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(1280.0, 8000.0),
+            )),
+            ..Default::default()
+        };
+        let out = ctx.run(input, |ctx| {
+            panel(ctx, s);
+        });
+        out.shapes
+            .iter()
+            .filter_map(|c| match &c.shape {
+                egui::Shape::Text(t) => Some(t.galley.text().to_string()),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_light_direction_is_shown_for_the_classic_light_only() {
+        let classic = panel_texts(&mut state(""));
+        let studio = panel_texts(&mut state("builtin:studio"));
+        let has = |texts: &[String], t: &str| texts.iter().any(|x| x.contains(t));
+        // The picker is there under both lights; its environment sliders under the studio only.
+        for texts in [&classic, &studio] {
+            assert!(has(texts, "classic") && has(texts, "studio") && has(texts, "overcast"));
+        }
+        assert!(has(&studio, "rotation") && !has(&classic, "rotation"));
+        assert!(has(&studio, "ambient table") && !has(&classic, "ambient table"));
+        assert!(has(&classic, "light direction"), "{classic:?}");
+        assert!(!has(&studio, "light direction"), "{studio:?}");
+    }
 }
