@@ -77,6 +77,13 @@ pub struct PlyCoverage {
     /// axis (issue 8: the axis's sharp highlight made the glove's grazing band +10 % too
     /// bright in specular).
     pub yarn_visible_tilt: TiltSpread,
+    /// The mean height toward the camera of the fiber seen first across a whole yarn, over
+    /// the yarn's radius R, at (i + 0.5)/PROFILE_BINS · R from its axis (0 where the yarn never
+    /// covers): where a whole-yarn ribbon looks the environment's ambient table up, as the
+    /// cores do with `ply_visible_depth` (issue 11: looked up at 0.9 R on the side its normal
+    /// faces, the trellis's far view kept ×0.86 of the lights under self-shadows where the
+    /// fibers keep ×0.66).
+    pub yarn_visible_depth: [f32; PROFILE_BINS],
 }
 
 impl PlyCoverage {
@@ -89,7 +96,7 @@ impl PlyCoverage {
             visible_depth: ply_visible_depth,
             tilt: ply_visible_tilt,
         } = profile(cloth, span);
-        let (yarn_visible_ao, yarn_visible_tilt) = visible_yarn(cloth);
+        let (yarn_visible_ao, yarn_visible_tilt, yarn_visible_depth) = visible_yarn(cloth);
         PlyCoverage {
             span,
             ply,
@@ -98,6 +105,7 @@ impl PlyCoverage {
             ply_visible_tilt,
             yarn_visible_ao,
             yarn_visible_tilt,
+            yarn_visible_depth,
         }
     }
 }
@@ -218,9 +226,9 @@ fn slope_step(cloth: &Cloth) -> f32 {
     1e-3 * cloth.consts.fiber_pitch.abs().max(1e-6)
 }
 
-/// Mean smoothstep(r) of the nearest fiber (seen from +y) over the cells a yarn covers, and
-/// the spread of those fibers' tilts.
-fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread) {
+/// Mean smoothstep(r) of the nearest fiber (seen from +y) over the cells a yarn covers, the
+/// spread of those fibers' tilts, and their mean height across the yarn.
+fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS]) {
     let t = &cloth.table;
     let c = &cloth.consts;
     let p = &cloth.params;
@@ -240,6 +248,7 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread) {
     let mut tangents: Vec<[f32; 3]> = Vec::new();
     // Per cell: the nearest fiber's height, radial position and tangent.
     let mut front = vec![(f32::NEG_INFINITY, 0.0f32, [0.0f32; 3]); cells];
+    let mut depth = vec![(0.0f64, 0u32); cells];
     for k in 0..Z_SAMPLES {
         let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
         front
@@ -267,8 +276,10 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread) {
                 }
             }
         }
-        for &(y, radial, tangent) in &front {
+        for (&(y, radial, tangent), d) in front.iter().zip(depth.iter_mut()) {
             if y > f32::NEG_INFINITY {
+                d.0 += f64::from(y);
+                d.1 += 1;
                 sum += f64::from(ao_weight(radial));
                 count += 1;
                 tangents.push(tangent);
@@ -280,7 +291,27 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread) {
     } else {
         (sum / count as f64) as f32
     };
-    (ao, tilt_spread(&tangents))
+    // Folded about the axis, PROFILE_BINS bins over [0, R): the grid spans [−2R, 2R].
+    let radius = p.yarn_radius().max(1e-9);
+    let mut yarn_depth = [0.0f32; PROFILE_BINS];
+    for (b, out) in yarn_depth.iter_mut().enumerate() {
+        let (lo, hi) = (
+            b as f32 / PROFILE_BINS as f32 * radius,
+            (b + 1) as f32 / PROFILE_BINS as f32 * radius,
+        );
+        let (mut sum, mut n) = (0.0f64, 0u64);
+        for (k, &(s, c)) in depth.iter().enumerate() {
+            let x = ((k as f32 + 0.5) * cell - span).abs();
+            if x >= lo && x < hi {
+                sum += s;
+                n += u64::from(c);
+            }
+        }
+        if n > 0 {
+            *out = ((sum / n as f64) as f32 / radius).clamp(-1.0, 1.0);
+        }
+    }
+    (ao, tilt_spread(&tangents), yarn_depth)
 }
 
 /// Mean and covariance of the tilts atan(x/z), atan(y/z) of unit tangents; none tilted where
@@ -356,6 +387,13 @@ mod tests {
         assert!(d[PROFILE_BINS - 2] < d[0] - 0.2, "{d:?}");
         assert!(d.iter().all(|v| (-1.0..=1.0).contains(v)), "{d:?}");
         assert!((0.0..=1.0).contains(&pr.yarn_visible_ao));
+        // Across a whole yarn the front fiber is high on its near side at the axis and comes
+        // down toward its edges; it lies inside the yarn, not on its surface.
+        let y = pr.yarn_visible_depth;
+        println!("yarn visible depth {y:?}");
+        assert!(y[0] > 0.4 && y[0] < 0.95, "{y:?}");
+        assert!(y[PROFILE_BINS - 1] < y[0] - 0.3, "{y:?}");
+        assert!(y.iter().all(|v| (-1.0..=1.0).contains(v)), "{y:?}");
         // cotton1: 75 fibers of radius 0.0012 in a ply of semi-axis 0.0257, crowded toward
         // the center (p(R) of Zhao et al. 2016 Eq. 1 falls to ε = 0 at R = 1).
         assert!(pr.ply[0] > 0.9, "{:?}", pr.ply);

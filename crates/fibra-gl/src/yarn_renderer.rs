@@ -814,6 +814,9 @@ impl YarnRenderer {
         for (i, d) in self.coverage.ply_visible_depth.iter().enumerate() {
             self.set(&format!("ply_visible_depth[{i}]"), *d)?;
         }
+        for (i, d) in self.coverage.yarn_visible_depth.iter().enumerate() {
+            self.set(&format!("yarn_visible_depth[{i}]"), *d)?;
+        }
         set_shading_uniforms(&self.program, s)?;
         self.program
             .set_uniform_if_used("pbr_ply_density", self.block.ply_optical_density())?;

@@ -4,7 +4,9 @@
 
 mod common;
 
-use common::{assert_one_line_error, ok_in, render_tiny as render, run_in, tiny_png as png};
+use common::{
+    assert_one_line_error, ok_in, render_tiny as render, run_in, sample_knit, tiny_png as png,
+};
 
 /// Mean |Δ| over RGB, 1/255 units.
 fn diff(a: &[u8], b: &[u8]) -> f64 {
@@ -193,4 +195,50 @@ fn sequences_take_the_environment_and_reference_checks_it() {
         &["--env-lights"],
     );
     assert!(!d.join("r.png").exists());
+}
+
+/// Whole-yarn ribbons under an environment self-shadow as the fibers they stand for: the share
+/// of its light a 4×3 swatch keeps with `--self-shadows` (`--pbr`, builtin:studio, 160×120),
+/// every yarn a ribbon (`--yarn-lod-px 100`), is within 8 % of the exact fibers' share. Looked
+/// up at 0.9 of the yarn's radius on the side the ribbon's normal faces, the ribbons kept
+/// ×0.88 where the exact fibers keep ×0.71 (+24 %); at their front fibers' mean depth
+/// (`yarn_visible_depth`) ×0.68.
+#[test]
+fn whole_yarn_ribbons_self_shadow_as_their_fibers_under_an_environment() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    sample_knit(d, "k.bcc", 4, 3);
+    let view = [
+        "k.bcc",
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--env",
+        "builtin:studio",
+        "--pbr",
+    ];
+    let kept = |command: &[&str]| -> f64 {
+        for (out, extra) in [("lit.png", None), ("shadowed.png", Some("--self-shadows"))] {
+            let mut args = command.to_vec();
+            args.extend(view);
+            args.extend(extra);
+            args.extend(["-o", out]);
+            ok_in(d, &args);
+        }
+        let (stats, _) = ok_in(d, &["compare", "--stats", "lit.png", "shadowed.png"]);
+        let v: Vec<f64> = stats
+            .split_whitespace()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        v[2] / v[1]
+    };
+    let ribbons = kept(&["render", "--yarn-lod-px", "100"]);
+    let exact = kept(&["reference", "--exact"]);
+    println!("light kept with self-shadows: ribbons {ribbons:.3}, exact fibers {exact:.3}");
+    assert!(exact < 0.9, "the swatch shadows itself: {exact}");
+    assert!(
+        (ribbons / exact - 1.0).abs() < 0.08,
+        "ribbons {ribbons}, exact {exact}"
+    );
 }

@@ -229,7 +229,15 @@ void main() {
             vec3 q_front = S * (sign(gs.uv.y) * min(x_ply, 1.0)) + W * visible_depth_at(x_ply);
             yarn_pos = (gs.yarn_offset + mix(q_front, q, k) * yarn.ply_half_width) / ambient_yarn_radius;
         } else if (gs.kind > 3.5) {
-            yarn_pos = 0.9 * normalize(q);
+            // A whole-yarn ribbon self-shadows as the fibers a camera sees first of its yarn:
+            // at their mean center, across the yarn where the fragment lies and their height
+            // toward the camera (src/coverage.rs yarn_visible_depth), not at 0.9 of the radius
+            // on its normal's side, where the light meets few fibers (measured under the
+            // studio with self-shadows: the trellis's far view kept ×0.86 of the lights, its
+            // fibers ×0.66, FIDELITY.md).
+            float x = clamp(gs.uv.y, -1.0, 1.0);
+            vec3 q_front = S * x + W * profile_at(yarn_visible_depth, x, false);
+            yarn_pos = q_front * yarn.yarn_half_width / ambient_yarn_radius;
         } else {
             yarn_pos = gs.yarn_offset / ambient_yarn_radius;
         }

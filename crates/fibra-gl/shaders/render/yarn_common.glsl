@@ -113,3 +113,8 @@ uniform float ply_visible_depth[16];
 float visible_depth_at(float x) {
     return profile_at(ply_visible_depth, x, false);
 }
+
+// The same for the fiber seen first across a whole yarn, over its radius R, 16 bins from the
+// axis out to R (src/coverage.rs `yarn_visible_depth`): where a whole-yarn ribbon looks the
+// ambient table up.
+uniform float yarn_visible_depth[16];
