@@ -293,24 +293,22 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS]) {
     };
     // Folded about the axis, PROFILE_BINS bins over [0, R): the grid spans [−2R, 2R].
     let radius = p.yarn_radius().max(1e-9);
-    let mut yarn_depth = [0.0f32; PROFILE_BINS];
-    for (b, out) in yarn_depth.iter_mut().enumerate() {
-        let (lo, hi) = (
-            b as f32 / PROFILE_BINS as f32 * radius,
-            (b + 1) as f32 / PROFILE_BINS as f32 * radius,
-        );
-        let (mut sum, mut n) = (0.0f64, 0u64);
-        for (k, &(s, c)) in depth.iter().enumerate() {
-            let x = ((k as f32 + 0.5) * cell - span).abs();
-            if x >= lo && x < hi {
-                sum += s;
-                n += u64::from(c);
-            }
-        }
-        if n > 0 {
-            *out = ((sum / n as f64) as f32 / radius).clamp(-1.0, 1.0);
+    let mut bins = [(0.0f64, 0u64); PROFILE_BINS];
+    for (k, &(s, c)) in depth.iter().enumerate() {
+        let x = ((k as f32 + 0.5) * cell - span).abs();
+        let b = (x / radius * PROFILE_BINS as f32) as usize;
+        if let Some(bin) = bins.get_mut(b) {
+            bin.0 += s;
+            bin.1 += u64::from(c);
         }
     }
+    let yarn_depth = bins.map(|(s, n)| {
+        if n == 0 {
+            0.0
+        } else {
+            ((s / n as f64) as f32 / radius).clamp(-1.0, 1.0)
+        }
+    });
     (ao, tilt_spread(&tangents), yarn_depth)
 }
 

@@ -111,9 +111,7 @@ impl YarnBlock {
             yarn_half_width: p.yarn_radius(),
         }
     }
-}
 
-impl YarnBlock {
     /// The ply's optical density for the physically based model's surround, per ply
     /// half-width (self_shadow's unit), from the yarn model instead of the fitted
     /// self_shadow_density: N fibers of radius r_f spread over the ply's elliptic
