@@ -42,10 +42,33 @@ pub struct TiltSpread {
     /// Covariance (xx, xy, yy).
     pub cov: [f32; 3],
 }
+/// Bins of the halo profile, from the ply's semi-axis E out to [`HALO_SPAN`]·E: the hairs and
+/// loops that stand out of the ply (the shaders' `ply_halo[8]`).
+pub const HALO_BINS: usize = 8;
+/// How far the halo profile reaches, in E (the flyaways of the Cornell presets that stand out
+/// of a ply mostly end within it).
+pub const HALO_SPAN: f32 = 2.0;
+/// Halo profiles, one per number of real fibers drawn: level l is of the fibers not drawn
+/// when the first l/(HALO_LEVELS − 1) of a ply's real fibers are (outermost first, as the
+/// tessellation draws them; they draw their own flyaways).
+pub const HALO_LEVELS: usize = 5;
+/// The share of a halo profile's covered fraction (summed over its bins, at the level where
+/// no real fiber is drawn) that the ribbons widen to reach: the outermost bins hold a few
+/// straggling hairs, and a fragment rasterized there costs even where it shows none (most
+/// halo fragments show none; on llvmpipe the glove's far view ran 26 % more shader
+/// instructions with the halo out to HALO_SPAN·E, FIDELITY.md).
+pub const HALO_MASS_DRAWN: f32 = 0.95;
+/// Bins of the view's angle ψ ∈ [0°, 90°] from the ply's radial direction (its ellipse's
+/// short axis, Zhao et al. 2016 Eq. 4): the ply seen along it shows its long semi-axis, across
+/// it the short one (the shaders' `ply_coverage_by_view[16·4]`).
+pub const VIEW_BINS: usize = 4;
 /// Cross-sections averaged.
 pub const Z_SAMPLES: usize = 384;
 /// Fine cells per profile bin (each side of the center).
 const CELLS_PER_BIN: usize = 32;
+/// Fine cells (of the same width) per halo bin.
+const HALO_CELLS_PER_BIN: usize =
+    (HALO_SPAN as usize - 1) * PROFILE_BINS * CELLS_PER_BIN / HALO_BINS;
 
 /// Covered fraction across a ply, from its center outward.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,6 +77,17 @@ pub struct PlyCoverage {
     pub span: f32,
     /// Covered fraction at (i + 0.5)/PROFILE_BINS · span from a ply's center.
     pub ply: [f32; PROFILE_BINS],
+    /// Covered fraction beyond the ply, at (1 + (i + 0.5)/HALO_BINS · (HALO_SPAN − 1)) · span
+    /// from its center: the flyaways that stand out of it, which a core standing for all of
+    /// its fibers draws as a faint halo (issue 8: without it the swatch's distant views
+    /// covered 3 % fewer pixels than the exact fibers).
+    pub halo: [[f32; HALO_BINS]; HALO_LEVELS],
+    /// The covered fraction across the ply (as `ply`) by the view's angle ψ from the ply's
+    /// radial direction, bin b over [b, b + 1)·90°/VIEW_BINS: a ply's elliptic cross-section
+    /// turns with its twist, and seen across its short axis it ends at the short semi-axis,
+    /// where the mean over every turn would spread a thin fringe out to E (issue 8: the
+    /// swatch's distant views covered 4 % more pixels than the exact fibers without flyaways).
+    pub by_view: [[f32; PROFILE_BINS]; VIEW_BINS],
     /// The distance AO's weight smoothstep(r) of the fiber a camera sees first of one ply, at
     /// the same positions across it (averaged where the ply covers): what a core that stands
     /// for all of its ply's fibers (λ < 1) shows, where its texture holds the inner fibers only.
@@ -84,6 +118,36 @@ pub struct PlyCoverage {
     /// faces, the trellis's far view kept ×0.86 of the lights under self-shadows where the
     /// fibers keep ×0.66).
     pub yarn_visible_depth: [f32; PROFILE_BINS],
+    /// Covered fraction beyond a whole yarn's radius R (its ribbon's half-width), at
+    /// R + (i + 0.5)/HALO_BINS · (HALO_SPAN − 1) · span from its axis: the halo a whole-yarn
+    /// ribbon draws.
+    pub yarn_halo: [f32; HALO_BINS],
+    /// How far past the ply's semi-axis E the halo is drawn, in E ([`halo_reach`]); `halo`
+    /// is zero beyond it.
+    pub ply_halo_reach: f32,
+    /// The same past a whole yarn's radius, for `yarn_halo`.
+    pub yarn_halo_reach: f32,
+}
+
+/// The bins of a halo profile (from the inside) that hold [`HALO_MASS_DRAWN`] of its covered
+/// fraction, and how far past the edge they reach, in E: to the center of the first bin left
+/// out, where the shaders' linear profile has fallen to zero (at most HALO_SPAN − 1).
+pub fn halo_reach(profile: &[f32; HALO_BINS]) -> (usize, f32) {
+    let total: f32 = profile.iter().sum();
+    if total <= 0.0 {
+        return (0, 0.0);
+    }
+    let mut sum = 0.0;
+    let mut bins = HALO_BINS;
+    for (b, v) in profile.iter().enumerate() {
+        sum += v;
+        if sum >= HALO_MASS_DRAWN * total {
+            bins = b + 1;
+            break;
+        }
+    }
+    let reach = ((bins as f32 + 0.5) / HALO_BINS as f32).min(1.0) * (HALO_SPAN - 1.0);
+    (bins, reach)
 }
 
 impl PlyCoverage {
@@ -92,20 +156,35 @@ impl PlyCoverage {
         let span = p.ellipse_long.max(p.ellipse_short);
         let Profiles {
             coverage: ply,
+            halo,
+            by_view,
             visible_ao: ply_visible_ao,
             visible_depth: ply_visible_depth,
             tilt: ply_visible_tilt,
         } = profile(cloth, span);
-        let (yarn_visible_ao, yarn_visible_tilt, yarn_visible_depth) = visible_yarn(cloth);
+        let (yarn_visible_ao, yarn_visible_tilt, yarn_visible_depth, mut yarn_halo) =
+            visible_yarn(cloth);
+        // Beyond the reach drawn the halo is left out (its level 0 is the widest).
+        let mut halo = halo;
+        let (ply_bins, ply_halo_reach) = halo_reach(&halo[0]);
+        halo.iter_mut()
+            .for_each(|level| level[ply_bins..].iter_mut().for_each(|v| *v = 0.0));
+        let (yarn_bins, yarn_halo_reach) = halo_reach(&yarn_halo);
+        yarn_halo[yarn_bins..].iter_mut().for_each(|v| *v = 0.0);
         PlyCoverage {
             span,
             ply,
+            halo,
+            by_view,
             ply_visible_ao,
             ply_visible_depth,
             ply_visible_tilt,
             yarn_visible_ao,
             yarn_visible_tilt,
             yarn_visible_depth,
+            yarn_halo,
+            ply_halo_reach,
+            yarn_halo_reach,
         }
     }
 }
@@ -118,21 +197,35 @@ fn ao_weight(radial: f32) -> f32 {
 /// What one sweep across a ply gives, each from its center out.
 struct Profiles {
     coverage: [f32; PROFILE_BINS],
+    halo: [[f32; HALO_BINS]; HALO_LEVELS],
+    by_view: [[f32; PROFILE_BINS]; VIEW_BINS],
     visible_ao: [f32; PROFILE_BINS],
     visible_depth: [f32; PROFILE_BINS],
     tilt: TiltSpread,
 }
 
-/// The covered fraction, and the front fiber's AO weight and height, across a ply.
+/// The covered fraction, and the front fiber's AO weight and height, across a ply; the covered
+/// fraction beyond it (the grid reaches HALO_SPAN·E; the other profiles are of the ply's own
+/// width, E).
 fn profile(cloth: &Cloth, span: f32) -> Profiles {
     let t = &cloth.table;
     let c = &cloth.consts;
     let r = cloth.params.fiber_radius;
-    let half_cells = PROFILE_BINS * CELLS_PER_BIN;
+    let inner = PROFILE_BINS * CELLS_PER_BIN;
+    let halo_cells = HALO_BINS * HALO_CELLS_PER_BIN;
+    let half_cells = inner + halo_cells;
     let cells = 2 * half_cells;
     let e = span.max(1e-9);
-    let cell = e / half_cells as f32;
+    let cell = e / inner as f32;
     let mut sum = vec![0u32; cells];
+    // The real fibers drawn at each halo level, and per halo cell the covered count of each.
+    let real = crate::yarn_block::max_real_fibers_per_ply(t.ply_count, t.fibers_per_ply);
+    let drawn: Vec<u32> = (0..HALO_LEVELS)
+        .map(|l| (l as u32 * real) / (HALO_LEVELS as u32 - 1))
+        .collect();
+    let mut halo_sum = vec![[0u32; HALO_LEVELS]; cells];
+    // The highest fiber index covering each cell at one cross-section (−1: none).
+    let mut last = vec![-1i64; cells];
     let mut ao_sum = vec![0.0f64; cells];
     let mut depth_sum = vec![0.0f64; cells];
     // Per cell at one cross-section: the nearest fiber's height toward the camera (+y), its
@@ -147,12 +240,15 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
     };
     let h = slope_step(cloth);
     let mut layers = 0u32;
+    let mut view_sum = vec![vec![0u32; cells]; VIEW_BINS];
+    let mut view_layers = [0u32; VIEW_BINS];
     for k in 0..Z_SAMPLES {
         let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
         for ply in 0..t.ply_count {
             front
                 .iter_mut()
                 .for_each(|f| *f = (f32::NEG_INFINITY, 0.0, [0.0; 3]));
+            last.iter_mut().for_each(|l| *l = -1);
             let center = ply_center_in_yarn(c, ply, z).truncate();
             // The ply's own frame: z along its center line, y toward the camera (+y) made
             // normal to it, x = y × z.
@@ -170,6 +266,9 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
                 let hi = ((q.x + r) / cell + half_cells as f32)
                     .ceil()
                     .min(cells as f32) as usize;
+                for l in last.iter_mut().take(hi).skip(lo) {
+                    *l = i64::from(j);
+                }
                 if lo >= hi || !front[lo..hi].iter().any(|fr| q.y > fr.0) {
                     continue;
                 }
@@ -183,12 +282,36 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
                     }
                 }
             }
+            for (k, &l) in last.iter().enumerate() {
+                for (level, &n) in drawn.iter().enumerate() {
+                    halo_sum[k][level] += u32::from(l >= i64::from(n));
+                }
+            }
+            // The view (+y) against the ply's radial direction; a ply on the yarn's axis has
+            // none, and counts in every bin.
+            let bins = match center.try_normalize() {
+                Some(radial) => {
+                    let psi = radial.y.abs().min(1.0).acos();
+                    let b = (psi / std::f32::consts::FRAC_PI_2 * VIEW_BINS as f32) as usize;
+                    let b = b.min(VIEW_BINS - 1);
+                    b..b + 1
+                }
+                None => 0..VIEW_BINS,
+            };
+            for b in bins.clone() {
+                view_layers[b] += 1;
+            }
             for (k, &(y, radial, tangent)) in front.iter().enumerate() {
                 if y > f32::NEG_INFINITY {
                     sum[k] += 1;
-                    ao_sum[k] += f64::from(ao_weight(radial));
-                    depth_sum[k] += f64::from((y / e).clamp(-1.0, 1.0));
-                    tangents.push(tangent);
+                    for b in bins.clone() {
+                        view_sum[b][k] += 1;
+                    }
+                    if (half_cells - inner..half_cells + inner).contains(&k) {
+                        ao_sum[k] += f64::from(ao_weight(radial));
+                        depth_sum[k] += f64::from((y / e).clamp(-1.0, 1.0));
+                        tangents.push(tangent);
+                    }
                 }
             }
             layers += 1;
@@ -196,6 +319,8 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
     }
     let mut out = Profiles {
         coverage: [0.0; PROFILE_BINS],
+        halo: [[0.0; HALO_BINS]; HALO_LEVELS],
+        by_view: [[0.0; PROFILE_BINS]; VIEW_BINS],
         visible_ao: [1.0; PROFILE_BINS],
         visible_depth: [0.0; PROFILE_BINS],
         tilt: tilt_spread(&tangents),
@@ -213,9 +338,27 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
             }
         }
         out.coverage[b] = total as f32 / (2 * CELLS_PER_BIN) as f32 / layers.max(1) as f32;
+        for (v, profile) in out.by_view.iter_mut().enumerate() {
+            let mut t = 0u32;
+            for i in 0..CELLS_PER_BIN {
+                t += view_sum[v][half_cells + b * CELLS_PER_BIN + i];
+                t += view_sum[v][half_cells - 1 - b * CELLS_PER_BIN - i];
+            }
+            profile[b] = t as f32 / (2 * CELLS_PER_BIN) as f32 / view_layers[v].max(1) as f32;
+        }
         if total > 0 {
             out.visible_ao[b] = (weight / f64::from(total)) as f32;
             out.visible_depth[b] = (depth / f64::from(total)) as f32;
+        }
+    }
+    for (level, halo) in out.halo.iter_mut().enumerate() {
+        for (b, h) in halo.iter_mut().enumerate() {
+            let mut total = 0u32;
+            for i in 0..HALO_CELLS_PER_BIN {
+                let o = inner + b * HALO_CELLS_PER_BIN + i;
+                total += halo_sum[half_cells + o][level] + halo_sum[half_cells - 1 - o][level];
+            }
+            *h = total as f32 / (2 * HALO_CELLS_PER_BIN) as f32 / layers.max(1) as f32;
         }
     }
     out
@@ -227,8 +370,9 @@ fn slope_step(cloth: &Cloth) -> f32 {
 }
 
 /// Mean smoothstep(r) of the nearest fiber (seen from +y) over the cells a yarn covers, the
-/// spread of those fibers' tilts, and their mean height across the yarn.
-fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS]) {
+/// spread of those fibers' tilts, their mean height across the yarn, and the covered
+/// fraction beyond the yarn's radius.
+fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; HALO_BINS]) {
     let t = &cloth.table;
     let c = &cloth.consts;
     let p = &cloth.params;
@@ -249,6 +393,7 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS]) {
     // Per cell: the nearest fiber's height, radial position and tangent.
     let mut front = vec![(f32::NEG_INFINITY, 0.0f32, [0.0f32; 3]); cells];
     let mut depth = vec![(0.0f64, 0u32); cells];
+    let mut covered = vec![0u32; cells];
     for k in 0..Z_SAMPLES {
         let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
         front
@@ -276,10 +421,13 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS]) {
                 }
             }
         }
-        for (&(y, radial, tangent), d) in front.iter().zip(depth.iter_mut()) {
+        for ((&(y, radial, tangent), d), c) in
+            front.iter().zip(depth.iter_mut()).zip(covered.iter_mut())
+        {
             if y > f32::NEG_INFINITY {
                 d.0 += f64::from(y);
                 d.1 += 1;
+                *c += 1;
                 sum += f64::from(ao_weight(radial));
                 count += 1;
                 tangents.push(tangent);
@@ -309,7 +457,25 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS]) {
             ((s / n as f64) as f32 / radius).clamp(-1.0, 1.0)
         }
     });
-    (ao, tilt_spread(&tangents), yarn_depth)
+    let mut halo = [0.0f32; HALO_BINS];
+    let step = (HALO_SPAN - 1.0) * e / HALO_BINS as f32;
+    for (b, h) in halo.iter_mut().enumerate() {
+        let (lo, hi) = (radius + b as f32 * step, radius + (b + 1) as f32 * step);
+        let (mut total, mut n) = (0u64, 0u64);
+        for (k, &c) in covered.iter().enumerate() {
+            let x = ((k as f32 + 0.5) * cell - span).abs();
+            if x >= lo && x < hi {
+                total += u64::from(c);
+                n += 1;
+            }
+        }
+        *h = if n == 0 {
+            0.0
+        } else {
+            (total as f64 / n as f64 / Z_SAMPLES as f64) as f32
+        };
+    }
+    (ao, tilt_spread(&tangents), yarn_depth, halo)
 }
 
 /// Mean and covariance of the tilts atan(x/z), atan(y/z) of unit tangents; none tilted where
@@ -398,6 +564,38 @@ mod tests {
         assert!(pr.ply.iter().all(|v| (0.0..=1.0).contains(v)));
         assert!(pr.ply[PROFILE_BINS - 1] < 0.6 * pr.ply[0], "{:?}", pr.ply);
         assert_eq!(pr, PlyCoverage::new(&cloth(0.0012)), "deterministic");
+        // Seen along its radial direction (ψ = 0) a ply shows its long semi-axis, E; across
+        // it (ψ = 90°) the short one, 0.78 E for cotton1: its fringe covers more at ψ = 0.
+        println!("by view {:?}", pr.by_view);
+        let fringe = |p: &[f32; PROFILE_BINS]| p[12..].iter().sum::<f32>();
+        assert!(
+            fringe(&pr.by_view[0]) > 1.3 * fringe(&pr.by_view[VIEW_BINS - 1]),
+            "{:?}",
+            pr.by_view
+        );
+        println!("yarn halo {:?}", pr.yarn_halo);
+        assert!(
+            pr.yarn_halo[0] > 0.0 && pr.yarn_halo[0] < 0.5,
+            "{:?}",
+            pr.yarn_halo
+        );
+        assert!(
+            pr.yarn_halo[HALO_BINS - 1] < pr.yarn_halo[0],
+            "{:?}",
+            pr.yarn_halo
+        );
+        // Beyond the ply only flyaways cover, sparsely, thinning out with the distance.
+        // The fibers not drawn cover less of it the more are drawn (outermost first).
+        println!("halo {:?}", pr.halo);
+        let h = pr.halo[0];
+        assert!(h[0] > 0.0 && h[0] < pr.ply[PROFILE_BINS - 1], "{h:?}");
+        assert!(h[HALO_BINS - 1] < h[0], "{h:?}");
+        for l in 1..HALO_LEVELS {
+            for b in 0..HALO_BINS {
+                assert!(pr.halo[l][b] <= pr.halo[l - 1][b], "{:?}", pr.halo);
+            }
+        }
+        assert!(pr.halo[HALO_LEVELS - 1][0] < 0.9 * h[0], "{:?}", pr.halo);
         // Thinner fibers cover less, everywhere and in total.
         let thin = PlyCoverage::new(&cloth(0.0003));
         let total = |p: &PlyCoverage| p.ply.iter().sum::<f32>();
@@ -410,6 +608,39 @@ mod tests {
         for (a, b) in thin.ply.iter().zip(&pr.ply) {
             assert!(a <= b, "{:?} vs {:?}", thin.ply, pr.ply);
         }
+    }
+
+    #[test]
+    fn the_halo_is_drawn_out_to_where_it_holds_its_share_and_no_further() {
+        let pr = PlyCoverage::new(&cloth(0.0012));
+        println!(
+            "reach: ply {} E, yarn {} E",
+            pr.ply_halo_reach, pr.yarn_halo_reach
+        );
+        for (profile, reach) in [
+            (&pr.halo[0], pr.ply_halo_reach),
+            (&pr.yarn_halo, pr.yarn_halo_reach),
+        ] {
+            // Zero past the bins kept, and the reach ends at the center of the first left out.
+            let bins = profile.iter().rposition(|v| *v > 0.0).unwrap() + 1;
+            let expect = ((bins as f32 + 0.5) / HALO_BINS as f32).min(1.0) * (HALO_SPAN - 1.0);
+            assert!(
+                (reach - expect).abs() < 1e-6,
+                "{reach} {expect} {profile:?}"
+            );
+            assert!(reach > 0.0 && reach < HALO_SPAN - 1.0, "{reach}");
+        }
+        for level in &pr.halo {
+            assert!(level[HALO_BINS - 1] == 0.0, "{level:?}");
+        }
+        // A light tail is left out; a heavy one is kept to the span's end.
+        let mut p = [0.0f32; HALO_BINS];
+        p[0] = 1.0;
+        p[HALO_BINS - 1] = 0.01;
+        assert_eq!(halo_reach(&p).0, 1);
+        p[HALO_BINS - 1] = 0.2;
+        assert_eq!(halo_reach(&p), (HALO_BINS, HALO_SPAN - 1.0));
+        assert_eq!(halo_reach(&[0.0; HALO_BINS]), (0, 0.0));
     }
 
     #[test]
