@@ -205,7 +205,7 @@ pub fn yarn_sources() -> ShaderSources {
 /// program whose evaluation outputs are captured by transform feedback (for the GPU-vs-CPU
 /// parity tests).
 pub fn yarn_program(gl: &Arc<glow::Context>, capture: Option<&[&str]>) -> Result<Program, GlError> {
-    yarn_program_with(gl, capture, true)
+    yarn_program_with(gl, capture, true, true)
 }
 
 /// [`yarn_defines`], with the `FIBRA_PBR` switch that compiles the physically based model in.
@@ -219,11 +219,15 @@ pub fn yarn_defines_with(pbr: bool) -> ShaderDefines {
 
 /// [`yarn_program`], with the physically based model compiled in or not: a program without it
 /// is leaner (llvmpipe runs the `--pbr` terms behind their uniform switch otherwise) and
-/// refuses settings that ask for `--pbr`.
+/// refuses settings that ask for `--pbr`. Without `halo` (`--no-halo`, the `FIBRA_NO_HALO`
+/// switch) the cores and whole-yarn ribbons are not widened for the flyaways' halo and the
+/// fragment stage has none of its per-sample work (yarn.frag.glsl: about a third of the
+/// frame on llvmpipe at 1280×720, BENCHMARKS.md).
 pub fn yarn_program_with(
     gl: &Arc<glow::Context>,
     capture: Option<&[&str]>,
     pbr: bool,
+    halo: bool,
 ) -> Result<Program, GlError> {
     let mut stages = vec![
         (Stage::Vertex, "render/yarn.vert.glsl"),
@@ -238,7 +242,11 @@ pub fn yarn_program_with(
         gl,
         &yarn_sources(),
         &stages,
-        &yarn_defines_with(pbr),
+        &if halo {
+            yarn_defines_with(pbr)
+        } else {
+            yarn_defines_with(pbr).flag("FIBRA_NO_HALO")
+        },
         capture,
     )
 }
@@ -808,6 +816,17 @@ impl YarnRenderer {
         for (i, c) in cov.ply.iter().enumerate() {
             self.set(&format!("ply_coverage[{i}]"), *c)?;
         }
+        for (i, c) in cov.by_view.iter().flatten().enumerate() {
+            self.set(&format!("ply_coverage_by_view[{i}]"), *c)?;
+        }
+        for (i, c) in cov.yarn_halo.iter().enumerate() {
+            self.set(&format!("yarn_halo[{i}]"), *c)?;
+        }
+        for (i, c) in cov.halo.iter().flatten().enumerate() {
+            self.set(&format!("ply_halo[{i}]"), *c)?;
+        }
+        self.set("ply_halo_reach", cov.ply_halo_reach)?;
+        self.set("yarn_halo_reach", cov.yarn_halo_reach)?;
         for (i, a) in cov.ply_visible_ao.iter().enumerate() {
             self.set(&format!("ply_visible_ao[{i}]"), *a)?;
         }

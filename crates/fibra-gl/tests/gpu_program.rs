@@ -226,8 +226,8 @@ fn a_yarn_program_without_the_physically_based_model_refuses_pbr_settings() {
         ..RenderSettings::default()
     };
     let simple = RenderSettings::default();
-    let lean = yarn_program_with(&gl, None, false).unwrap();
-    let full = yarn_program_with(&gl, None, true).unwrap();
+    let lean = yarn_program_with(&gl, None, false, true).unwrap();
+    let full = yarn_program_with(&gl, None, true, true).unwrap();
     // The lean program holds none of --pbr's switch; the full one does.
     assert!(!lean.has_uniform("use_pbr") && full.has_uniform("use_pbr"));
     let err = check_pbr(&lean, &pbr).unwrap_err().to_string();

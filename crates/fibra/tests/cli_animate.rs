@@ -150,16 +150,38 @@ fn bcc_sequences_render_each_frame_as_its_file() {
             "folder and printf pattern alike",
         );
     }
+    // Built from scratch (--no-coherence) each frame is its file's still, byte for byte. Posed
+    // from the frame before (the default), its yarns' frames are carried rather than built
+    // again, equal to the last bits: the halo's per-pixel draws (yarn.frag.glsl sparse_alpha,
+    // some_samples) may then flip a few pixels (5 and 20 of 3072 at frames 1 and 2), at most
+    // 1 %, and nothing else may differ.
+    let mut fresh = vec!["anim", "-o", "fresh_%d.png", "--no-coherence"];
+    fresh.extend_from_slice(&FIXED);
+    render(d, &fresh);
     for k in 0..3 {
         let name = format!("still_{k}.png");
         let file = format!("anim/frame_{k:04}.bcc");
         let mut a = vec![file.as_str(), "-o", &name];
         a.extend_from_slice(&FIXED);
         render(d, &a);
+        let still = png(&d.join(&name));
         same(
-            &frames_of[0][k],
-            &png(&d.join(&name)),
-            &format!("frame {k} is its file's still"),
+            &png(&d.join(format!("fresh_{k}.png"))),
+            &still,
+            &format!("frame {k} built from scratch is its file's still"),
+        );
+        let posed = &frames_of[0][k];
+        let differ = posed
+            .chunks(4)
+            .zip(still.chunks(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        println!("frame {k}: {differ} pixels differ posed from the frame before");
+        assert!(
+            differ * 100 <= posed.len() / 4 && mean_diff(posed, &still) < 0.15,
+            "frame {k} posed from the frame before is its file's still but for a few pixels: \
+             {differ} differ, mean |Δ| {}",
+            mean_diff(posed, &still)
         );
     }
     assert!(

@@ -4,13 +4,13 @@
 //! `fibra compare --stats` (mean linear luminance; fraction of pixels off the background).
 //!
 //! A 4×3 knit swatch at 160×120 from half the framing distance (fibers partly real) to four
-//! times it (whole-yarn ribbons). Issue 8 asks for 2 % on both. Luminance is held to that
-//! ([`LUMINANCE_TOLERANCE`]; the renderer reaches −1.9, −1.9, −1.1 and −0.2 % at ½×, 1×, 2× and
-//! 4× the framing distance); the covered fraction is not there yet ([`COVERAGE_TOLERANCE`];
-//! −0.1, −2.2, −3.2, −2.3 %: the flyaways' faint halo of the exact fibers is missing at the
-//! far distances, see FIDELITY.md). The first LOD renderer was 22 % short in coverage and 14 %
-//! in luminance at the framed view, and the second pass's cores without the premultiplied
-//! radial were −3.3 % at ½×, so the test does tell.
+//! times it (whole-yarn ribbons). Issue 8 asks for 2 % on both, and both are held to it: the
+//! renderer reaches −0.5, −0.2, −0.7 and +0.3 % in luminance and +0.7, +0.4, −1.3 and +0.8 % in
+//! covered fraction at ½×, 1×, 2× and 4× the framing distance. The first LOD renderer was 22 %
+//! short in coverage and 14 % in luminance at the framed view; without the flyaways' sparse
+//! halo beyond the cores and the whole-yarn ribbons the covered fraction was −0.1, −2.2, −3.2
+//! and −2.3 %, and with the halo but the pixels astride a widened ribbon's edge shaded as halo
+//! −2.9 % at 4×: the test does tell.
 
 #![allow(clippy::unwrap_used)]
 
@@ -20,8 +20,8 @@ use common::{ok_in, sample_knit};
 
 /// The most the real-time picture may differ from the exact one, relative, in mean luminance.
 const LUMINANCE_TOLERANCE: f64 = 0.02;
-/// The same for the covered fraction (issue 8 asks 0.02: not reached).
-const COVERAGE_TOLERANCE: f64 = 0.04;
+/// The same for the covered fraction.
+const COVERAGE_TOLERANCE: f64 = 0.02;
 const VIEW: [&str; 6] = ["--width", "160", "--height", "120", "--msaa", "4"];
 
 /// (FLIP, luminance of the reference, of the test, covered fraction of the reference, of the test).
@@ -70,4 +70,21 @@ fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_at_every_distance
         }
     }
     assert!(failures.is_empty(), "{failures:?}");
+}
+
+#[test]
+fn without_the_halo_distant_cloth_covers_fewer_pixels() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    sample_knit(d, "k.bcc", 4, 3);
+    for (out, extra) in [("halo.png", None), ("bare.png", Some("--no-halo"))] {
+        let mut a = vec!["render", "k.bcc", "-o", out, "--zoom", "2"];
+        a.extend(VIEW);
+        a.extend(extra);
+        ok_in(d, &a);
+    }
+    // The halo adds 2.9 % of covered pixels at twice the framing distance.
+    let [_, _, _, bare, halo] = stats(d, "bare.png", "halo.png");
+    println!("covered: {halo:.4} with the halo, {bare:.4} without");
+    assert!(halo > 1.01 * bare, "{halo} {bare}");
 }

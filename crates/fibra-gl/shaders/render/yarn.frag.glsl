@@ -2,10 +2,18 @@
 // Yarn pass, fragment stage: core-fiber texture on the core ribbons, cylinder normals on real
 // fibers; ambient (with distance AO) + diffuse + cylinder specular or Kajiya-Kay; under an
 // environment, N lights with shadow maps and an SH remainder through the ambient table.
+//
+// How the halo works: cores standing for their ply (λ < 1) and whole-yarn ribbons arrive
+// widened past their fibers' edge (yarn.geom.glsl). Each sample of a pixel is on the fibers'
+// side of that edge or past it (interpolateAtSample): a pixel wholly past it is halo, drawn
+// with probability P in cells fixed on the cloth (sparse_alpha) and discarded before any
+// shading otherwise; a pixel astride it covers the fibers' share of the samples on their side
+// and the halo's of the others (gl_SampleMask, some_samples); the rest is shaded as before.
 #include "render/yarn_common.glsl"
 #include "render/shading.glsl"
 #include "render/shadow.glsl"
 #include "render/environment.glsl"
+#include "yarn/noise.glsl"
 
 in GsOut {
 #include "render/gs_out.glsl"
@@ -113,10 +121,161 @@ vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao) {
     return base * diffuse * mix(1.0, ao, 0.5) * diffuse_on + vec3(specular) * specular_on;
 }
 
+// A core's covered fraction at texture coordinates uv (its λ², k): within the core's own
+// extent (|uv.y| ≤ v_span) the texture's fibrous silhouette at full detail (texture_alpha:
+// the texture's coverage there), blended as fibers drop out to what the ply's fibers cover
+// across it, seen at cos ψ; past the ply's edge, the halo of the flyaways of the fibers not
+// drawn (src/coverage.rs), the core's share 1 − λ² of it as of its coverage. x_ply: where uv
+// lies across the ply, in E.
+float core_alpha(vec2 uv, float core_lambda, float cos_psi, float texture_alpha, out float x_ply) {
+    float k = core_lambda * core_lambda;
+    float v_span = core_v_span(core_lambda);
+    x_ply = abs(uv.y) / v_span * core_half_width_at(core_lambda) / yarn.ply_half_width;
+    if (abs(uv.y) > v_span) {
+        // Between the core's own extent and the ply's edge the real fibers drawn are the
+        // outer ones (seed §16); beyond it, the flyaways of the fibers not drawn.
+        float drawn = lod_fiber_count(core_lambda) / max(float(yarn.real_fibers_per_ply), 1.0);
+        return x_ply < 1.0 ? 0.0 : (1.0 - k) * halo_at(x_ply, drawn);
+    }
+    return mix(coverage_at(x_ply, cos_psi), step(0.5, texture_alpha), k);
+}
+
+// cos ψ of a core's fragment: the view against its ply's radial direction, both across the
+// yarn (the ply's ellipse has its short axis along the radial, Zhao et al. 2016 Eq. 4); −1
+// for a ply on the yarn's axis (no radial direction: the profile's mean over every ψ).
+float core_cos_psi(vec3 V) {
+    vec3 Ty = normalize(gs.yarn_tangent);
+    vec3 r = gs.yarn_offset - dot(gs.yarn_offset, Ty) * Ty;
+    vec3 w = V - dot(V, Ty) * Ty;
+    float lr = length(r);
+    float lw = length(w);
+    return lr < 1e-6 * yarn.ply_half_width || lw < 1e-6 ? -1.0 : abs(dot(r, w)) / (lr * lw);
+}
+
+// How a pixel shows fibers narrower than it that cover the fraction α of it: a core that
+// stands for its ply's fibers (λ < 1), and the halo of flyaways beyond a ply or a yarn.
+// Alpha-to-coverage alone spreads α evenly, every pixel its share of samples, so a sparse
+// fringe or halo touches every pixel it crosses (the swatch's distant views covered 4 % more
+// pixels than the exact fibers without their flyaways, FIDELITY.md). Fibers do not: fibers
+// w pixels wide that cover α of a pixel cross it α/w times on average, so (Poisson) a pixel
+// shows none of them with probability exp(−α/w), and those they cross are covered by α/P.
+// Each pixel is drawn once, where its center falls in a cell of the ply's cross-section and
+// length (a fiber's diameter across, HALO_CELL_LENGTH along: fixed on the cloth, so the
+// pattern moves with it), and covered through alpha-to-coverage by α/P with probability
+// P = max(1 − exp(−α/w), α) (at most α·samples, so that a covered pixel keeps a sample):
+// the same light on average, and about the pixels the fibers touch. w is FIBER_BUNDLE fibers
+// wide, fitted: the fibers at a ply's rim and its flyaways cross a pixel fewer times than
+// independent fibers would (neighbours run side by side, and one covered sample of a dark
+// fiber may not show), measured on the swatch against the exact fibers at ½×, 1×, 2× and 4×
+// the framing distance. With cells four fibers long: one fiber +2.9 to +5.3 % covered
+// pixels, three within 1.8 %, six −2.2 %; but close up the halo was a dust of dots where
+// the exact flyaways are strokes. Sixteen long draws short strokes along the yarn, and with
+// w 2.5 fibers gives +0.7, +0.4, −1.3, +0.8 % (three: −2.1 % at 2×) (FIDELITY.md).
+const float HALO_CELL_LENGTH = 16.0;
+const float FIBER_BUNDLE = 2.5;
+
+float sparse_alpha(vec2 uv, float x_ply, float alpha) {
+    float w = FIBER_BUNDLE * 2.0 * yarn.fiber_radius * pixels_per_unit_at_1 / max(length(camera_position - gs.position), 1e-6);
+    float p = min(max(1.0 - exp(-alpha / max(w, 1e-3)), alpha), alpha * float(max(gl_NumSamples, 1)));
+    float cell_x = 2.0 * yarn.fiber_radius / (yarn.ply_half_width * yarn.yarn_scale);
+    float cell_z = HALO_CELL_LENGTH * cell_x * yarn.ply_half_width / yarn.fiber_pitch;
+    uint key = hash_u32(uint(gs.curve + 0.5) * 8u + uint(gs.ply + 0.5));
+    ivec2 cell = ivec2(floor(uv.x / cell_z), floor(sign(uv.y) * x_ply / cell_x));
+    uint h = hash_u32(key ^ hash_u32(uint(cell.x) ^ hash_u32(uint(cell.y) + 0x9e3779b9u)));
+    return float(h >> 8) * (1.0 / 16777216.0) < p ? alpha / max(p, 1e-6) : 0.0;
+}
+
+// The samples of this pixel whose v lies within [bottom, top], as a sample mask (v at each
+// sample's own position, wherever the driver puts them), and the mean v of the others.
+int samples_within(float bottom, float top, out float v_out) {
+    int n = clamp(gl_NumSamples, 1, 16);
+    int mask = 0;
+    float sum = 0.0;
+    for (int i = 0; i < n; i++) {
+        float vs = interpolateAtSample(gs.uv, i).y;
+        bool inside = vs >= bottom && vs <= top;
+        mask |= inside ? 1 << i : 0;
+        sum += inside ? 0.0 : vs;
+    }
+    v_out = sum / float(max(n - bitCount(mask), 1));
+    return mask;
+}
+
+// The first share · |mask| samples of mask, rounded up or down at random (u ∈ [0, 1): the
+// expected count is share · |mask|), at least one where share > 0 and at_least_one (a halo
+// pixel already drawn with probability P).
+int some_samples(int mask, float share, float u, bool at_least_one) {
+    int keep = int(floor(clamp(share, 0.0, 1.0) * float(bitCount(mask)) + u));
+    keep = at_least_one && share > 0.0 ? max(keep, 1) : keep;
+    int out_mask = 0;
+    for (int i = 0; i < clamp(gl_NumSamples, 1, 16); i++) {
+        bool take = (mask & (1 << i)) != 0 && bitCount(out_mask) < keep;
+        out_mask |= take ? 1 << i : 0;
+    }
+    return out_mask;
+}
+
+// A widened ribbon's halo at v past its edge: α/P where the pixel shows a flyaway, else 0
+// (sparse_alpha); x_ply: where v lies across a core's ply, in E.
+float halo_alpha_at(float v, out float x_ply) {
+    vec2 uv = vec2(gs.uv.x, v);
+    x_ply = 0.0;
+    if (gs.kind > 3.5) {
+        // v is in yarn radii R; the halo's profile is by x = 1 + (distance − R)/E.
+        float x_halo = 1.0 + (abs(v) - 1.0) * yarn.yarn_half_width / yarn.ply_half_width;
+        return sparse_alpha(uv, x_halo, yarn_halo_at(x_halo));
+    }
+    float a = core_alpha(uv, gs.core_lambda, -1.0, 0.0, x_ply);
+    return x_ply >= 1.0 ? sparse_alpha(uv, x_ply, a) : 0.0;
+}
+
 void main() {
+    gl_SampleMask[0] = -1;
     if (depth_only && gs.kind > 0.5) {
         frag_color = vec4(0.0, 0.0, 0.0, 1.0);
         return;
+    }
+    // The halo (yarn.geom.glsl widens the ribbons for it): whether a pixel there shows a
+    // flyaway is decided before anything is shaded, since most show none. x_ply: where the
+    // fragment lies across a core's ply, in E.
+    float x_ply = 0.0;
+    float halo_alpha = -1.0;
+    // A widened edge is no triangle edge that MSAA resolves: v at each sample says which
+    // samples lie on the fibers' side of it and which past it (gl_SampleMask), and only a
+    // pixel wholly past it is shaded as halo. Without it the pixels astride the edges of
+    // one-pixel whole-yarn ribbons went to the halo, and the swatch at 4× the framing distance
+    // covered 2.9 % too few pixels; scaling alpha by the pixel's share instead gave +5.0 %
+    // (alpha-to-coverage rounds a small alpha up to a sample).
+    bool past_edge = false;
+    bool astride = false;   // some samples on each side of the edge
+    int inside = -1;
+    float halo_out = 0.0;   // the halo's α/P on the samples past the edge of a pixel astride
+#ifndef FIBRA_NO_HALO
+    // (Built with FIBRA_NO_HALO, yarn_program_with(.., false), no ribbon is widened.)
+    bool widened_core = gs.kind < 0.5 && gs.core_lambda < 1.0 && ply_halo_reach > 0.0;
+    if (!depth_only && ((gs.kind > 3.5 && yarn_halo_reach > 0.0) || widened_core)) {
+        float edge = gs.kind > 3.5 ? 1.0 : core_v_span(gs.core_lambda);
+        // Which sides were widened (yarn.geom.glsl): a core's away from the yarn's axis.
+        bool on_axis = length(gs.yarn_offset) < 1e-6 * yarn.ply_half_width;
+        float out_side = dot(gs.side, gs.yarn_offset);
+        float top = gs.kind > 3.5 || on_axis || out_side > 0.0 ? edge : 1e9;
+        float bottom = gs.kind > 3.5 || on_axis || out_side < 0.0 ? -edge : -1e9;
+        float v_out;
+        inside = samples_within(bottom, top, v_out);
+        past_edge = inside == 0;
+        astride = !past_edge && inside != (1 << clamp(gl_NumSamples, 1, 16)) - 1;
+        // Past the edge: the halo at the pixel's center; astride, the samples past the edge
+        // show it as a pixel wholly past it would, at their mean v (some_samples below).
+        float x_halo;
+        halo_out = halo_alpha_at(past_edge ? gs.uv.y : v_out, x_halo);
+        x_ply = past_edge ? x_halo : x_ply;
+    }
+#endif
+    if (past_edge) {
+        halo_alpha = halo_out;
+        if (halo_alpha < 0.0625) {
+            discard;
+        }
     }
     vec3 V = normalize(camera_position - gs.position);
     vec3 T = normalize(gs.tangent);
@@ -132,21 +291,30 @@ void main() {
     // A core's λ² (its texture's share against the ply it stands for) and where the fragment
     // lies across its ply, in E.
     float k = 1.0;
-    float x_ply = 0.0;
     if (gs.kind < 0.5) {
+        k = gs.core_lambda * gs.core_lambda;
+        float v_span = core_v_span(gs.core_lambda);
+        // Past the core's own extent (the halo) the texture's edge texel shades it.
+        v = clamp(gs.uv.y, -v_span, v_span);
         vec2 st = vec2(gs.uv.x, 0.5 + 0.5 * v);
         vec4 nd = texture(core_normal_depth, st);
-        // Full detail: the texture's fibrous silhouette (alpha test). As fibers drop out the
-        // core stands for the whole ply, and covers what the ply's fibers cover across it.
-        k = gs.core_lambda * gs.core_lambda;
-        x_ply = abs(gs.uv.y) / core_v_span(gs.core_lambda) * core_half_width_at(gs.core_lambda) / yarn.ply_half_width;
-        alpha = mix(coverage_at(x_ply), step(0.5, nd.a), k);
-        if (depth_only ? nd.a < 0.5 : alpha < 0.0625) {
-            discard;
-        }
         if (depth_only) {
+            // The shadow map: the texture's fibrous silhouette, no halo.
+            if (abs(gs.uv.y) > v_span || nd.a < 0.5) {
+                discard;
+            }
             frag_color = vec4(0.0, 0.0, 0.0, 1.0);
             return;
+        }
+        if (halo_alpha < 0.0) {
+            // Within the core's own extent (x_ply ≤ 1).
+            alpha = core_alpha(gs.uv, gs.core_lambda, core_cos_psi(V), nd.a, x_ply);
+        } else {
+            alpha = halo_alpha;
+        }
+        if (alpha < 0.0625) {
+            // Full detail: the texture's fibrous silhouette (alpha test).
+            discard;
         }
         vec4 dr = texture(core_direction_radial, st);
         vec2 n2 = nd.rg * 2.0 - 1.0;
@@ -166,6 +334,10 @@ void main() {
         float across = float(textureSize(core_normal_depth, 0).y) * yarn.fiber_radius / (yarn.ply_half_width * yarn.yarn_scale);
         sub_pixel = smoothstep(0.5, 2.0, exp2(textureQueryLod(core_normal_depth, st).y) / max(across, 1e-3));
     } else {
+        if (gs.kind > 3.5) {
+            // A whole-yarn ribbon's halo: the pixels its flyaways touch.
+            alpha = halo_alpha >= 0.0 ? halo_alpha : 1.0;
+        }
         // A real fiber is a thin cylinder: its normal turns across the ribbon.
         N = normalize(S * v + W * sqrt(max(1.0 - v * v, 0.0)));
         radial = gs.radial;
@@ -270,6 +442,14 @@ void main() {
             }
             color += env_light_color[i] * light_response(L, N, T_shade, V, base, 1.0) * visibility;
         }
+    }
+    if (astride) {
+        uvec2 pixel = uvec2(gl_FragCoord.xy);
+        float u = float(hash_u32(pixel.x ^ hash_u32(pixel.y + 0x68e31da4u)) >> 8) * (1.0 / 16777216.0);
+        // The fibers' share of the samples on their side, the halo's on the other; alpha-to-
+        // coverage then keeps every sample of the mask.
+        gl_SampleMask[0] = some_samples(inside, alpha, u, false) | some_samples(((1 << clamp(gl_NumSamples, 1, 16)) - 1) & ~inside, halo_out, u, true);
+        alpha = 1.0;
     }
     frag_color = vec4(color, depth_only ? 1.0 : alpha);
 }

@@ -96,9 +96,75 @@ float profile_at(float p[16], float x, bool to_zero) {
     return mix(a, b, w);
 }
 
-float coverage_at(float x) {
-    // Past the last bin's center the coverage falls to 0 at the span's end.
-    return abs(x) >= 1.0 ? 0.0 : profile_at(ply_coverage, x, true);
+// Covered fraction beyond the ply (src/coverage.rs `halo`): 8 bins from E out to
+// PLY_HALO_SPAN·E, the flyaways that stand out of it (Rust: coverage::HALO_SPAN), at 5
+// levels: of the fibers not drawn when 0, ¼, ½, ¾ or all of the real fibers are.
+const float PLY_HALO_SPAN = 2.0;
+uniform float ply_halo[40];
+// How far past the ply's semi-axis, and past a whole yarn's radius, the ribbons reach for the
+// halo, in E (src/coverage.rs halo_reach: where the profiles, zero beyond, hold 95 % of it).
+uniform float ply_halo_reach;
+uniform float yarn_halo_reach;
+
+// The covered fraction across the ply by the view's angle ψ from the ply's radial direction
+// (src/coverage.rs `by_view`): 4 bins of 22.5° from 0° (the ply's long semi-axis toward the
+// sides) to 90° (its short one), 16 bins across each.
+uniform float ply_coverage_by_view[64];
+
+float view_profile_at(int view, float x) {
+    float f = clamp(abs(x), 0.0, 1.0) * 16.0 - 0.5;
+    int i = int(floor(f));
+    float w = f - float(i);
+    float a = ply_coverage_by_view[view * 16 + clamp(i, 0, 15)];
+    float b = ply_coverage_by_view[view * 16 + clamp(i + 1, 0, 15)];
+    return i >= 15 ? a : (f < 0.0 ? a : mix(a, b, w));
+}
+
+// The covered fraction at |x| E from the ply's center (x < 1), seen at cos ψ from its radial
+// direction (< 0: unknown, the mean over every ψ), linear between bins.
+float coverage_at(float x, float cos_psi) {
+    if (cos_psi < 0.0) {
+        return profile_at(ply_coverage, x, false);
+    }
+    float v = clamp(acos(min(cos_psi, 1.0)) / (0.5 * FIBRA_PI) * 4.0 - 0.5, 0.0, 3.0);
+    int j = min(int(floor(v)), 2);
+    return mix(view_profile_at(j, x), view_profile_at(j + 1, x), v - float(j));
+}
+
+float halo_level_at(int level, float ax) {
+    float f = (ax - 1.0) / (PLY_HALO_SPAN - 1.0) * 8.0 - 0.5;
+    if (f >= 8.0) {
+        return 0.0;
+    }
+    int i = int(floor(f));
+    float w = f - float(i);
+    float a = ply_halo[level * 8 + clamp(i, 0, 7)];
+    float b = i >= 7 ? 0.0 : ply_halo[level * 8 + clamp(i + 1, 0, 7)];
+    return f < 0.0 ? a : mix(a, b, w);
+}
+
+// The same beyond a whole yarn's radius R (src/coverage.rs `yarn_halo`), 8 bins from R to
+// R + (PLY_HALO_SPAN − 1)·E; x = 1 + (distance − R)/E.
+uniform float yarn_halo[8];
+
+float yarn_halo_at(float x) {
+    float f = (abs(x) - 1.0) / (PLY_HALO_SPAN - 1.0) * 8.0 - 0.5;
+    if (f >= 8.0) {
+        return 0.0;
+    }
+    int i = int(floor(f));
+    float w = f - float(i);
+    float a = yarn_halo[clamp(i, 0, 7)];
+    float b = i >= 7 ? 0.0 : yarn_halo[clamp(i + 1, 0, 7)];
+    return f < 0.0 ? a : mix(a, b, w);
+}
+
+// The halo at |x| ≥ 1 E from the ply's center where the share `drawn` of the real fibers is
+// drawn, linear between bin centers and between levels.
+float halo_at(float x, float drawn) {
+    float l = clamp(drawn, 0.0, 1.0) * 4.0;
+    int i = min(int(floor(l)), 3);
+    return mix(halo_level_at(i, abs(x)), halo_level_at(i + 1, abs(x)), l - float(i));
 }
 
 float visible_ao_at(float x) {

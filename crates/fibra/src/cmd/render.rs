@@ -118,6 +118,11 @@ pub struct ViewArgs {
     /// The physically based fiber model (Marschner et al. 2003) instead of the cylinder specular.
     #[arg(long)]
     pub pbr: bool,
+    /// No halo of flyaways past the cores and whole-yarn ribbons that stand for sub-pixel
+    /// fibers: faster (the program is built without it), but distant cloth covers 2-3 % fewer
+    /// pixels than its fibers.
+    #[arg(long)]
+    pub no_halo: bool,
     /// Colour fibers by type (core, regular, loop, hair), by ply or by level of detail.
     #[arg(long, value_enum, default_value = "yarn")]
     pub color_by: ColorBy,
@@ -480,7 +485,7 @@ pub fn render_with<T>(
         cloth,
         core_img,
         colors,
-        yarn_program_with(&gl, None, view.pbr)?,
+        yarn_program_with(&gl, None, view.pbr, !view.no_halo)?,
     )?;
     let environment = view.light_env.split(up)?;
     if environment.is_some() {
