@@ -33,8 +33,8 @@ use crate::shadow::ShadowMapArray;
 use crate::shadow::{LightView, ShadowMap};
 use crate::yarn_block::YarnBlock;
 use crate::yarn_renderer::{
-    ambient_texture, create_buffer, create_vertex_array, set_env_uniforms, yarn_defines_with,
-    yarn_sources, AmbientImage, RenderSettings, AMBIENT_TABLE_UNIT, ENV_SHADOW_UNIT,
+    ambient_texture, create_buffer, create_vertex_array, set_env_uniforms, yarn_sources,
+    AmbientImage, RenderSettings, YarnFeatures, AMBIENT_TABLE_UNIT, ENV_SHADOW_UNIT,
 };
 use crate::{GlError, Program, Stage};
 use fibra_model::cloth::Cloth;
@@ -203,20 +203,24 @@ pub fn strip_draws(n: usize, max: usize) -> Vec<(usize, usize)> {
 }
 
 /// Compile the reference pass: `render/lines.vert.glsl` with the yarn pass's geometry and
-/// fragment stages, able to draw `--pbr` too.
+/// fragment stages, able to draw `--pbr` and environment light too.
 pub fn lines_program(gl: &Arc<glow::Context>) -> Result<Program, GlError> {
-    lines_program_with(gl, true)
+    lines_program_with(gl, YarnFeatures::ALL)
 }
 
-/// [`lines_program`], with the physically based model compiled in or not
-/// ([`crate::yarn_renderer::yarn_program_with`]).
-pub fn lines_program_with(gl: &Arc<glow::Context>, pbr: bool) -> Result<Program, GlError> {
+/// [`lines_program`], with only the `features` asked for compiled in
+/// ([`crate::yarn_renderer::YarnFeatures`]; the exact pass draws no halo whatever `halo` is).
+pub fn lines_program_with(
+    gl: &Arc<glow::Context>,
+    features: YarnFeatures,
+) -> Result<Program, GlError> {
     let stages = [
         (Stage::Vertex, "render/lines.vert.glsl"),
         (Stage::Geometry, "render/yarn.geom.glsl"),
         (Stage::Fragment, "render/yarn.frag.glsl"),
     ];
-    let defines = yarn_defines_with(pbr)
+    let defines = features
+        .defines()
         .float("LINES_OFFSET_RANGE", OFFSET_RANGE)
         .float("LINES_YARN_OFFSET_RANGE", YARN_OFFSET_RANGE);
     Program::with_sources(gl, &yarn_sources(), &stages, &defines, None)

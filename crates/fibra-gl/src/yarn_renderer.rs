@@ -201,33 +201,69 @@ pub fn yarn_sources() -> ShaderSources {
     s
 }
 
-/// Compile the yarn pass, able to draw `--pbr` too; with `capture`, a vertex + tessellation
-/// program whose evaluation outputs are captured by transform feedback (for the GPU-vs-CPU
-/// parity tests).
+/// Compile the yarn pass with every feature ([`YarnFeatures::ALL`]: `--pbr`, environment
+/// light, the halo); with `capture`, a vertex + tessellation program whose evaluation outputs
+/// are captured by transform feedback (for the GPU-vs-CPU parity tests).
 pub fn yarn_program(gl: &Arc<glow::Context>, capture: Option<&[&str]>) -> Result<Program, GlError> {
-    yarn_program_with(gl, capture, true, true)
+    yarn_program_with(gl, capture, YarnFeatures::ALL)
 }
 
-/// [`yarn_defines`], with the `FIBRA_PBR` switch that compiles the physically based model in.
-pub fn yarn_defines_with(pbr: bool) -> ShaderDefines {
-    if pbr {
-        yarn_defines().flag("FIBRA_PBR")
-    } else {
-        yarn_defines()
+/// What a yarn program (and the exact pass's, [`crate::fiber_lines::lines_program_with`]) is
+/// built with. llvmpipe runs the code behind a uniform switch whatever the switch says
+/// (measured, BENCHMARKS.md: `--pbr`'s terms cost the default shading 25 % of its shader
+/// instructions, the environment branch a third of its frame), so a program holds only what
+/// its renders use and refuses settings that ask for more ([`check_features`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct YarnFeatures {
+    /// The physically based fiber model, `--pbr` (the `FIBRA_PBR` switch).
+    pub pbr: bool,
+    /// Environment light: N lights with shadow maps, the SH remainder and the ambient table
+    /// (`FIBRA_ENV`). Without it the single light and its constant ambient.
+    pub environment: bool,
+    /// The flyaways' halo: cores that stand for their ply and whole-yarn ribbons are widened
+    /// for it and the fragment stage does its per-sample work (off: `--no-halo`,
+    /// `FIBRA_NO_HALO`; about a third of a distant frame on llvmpipe, BENCHMARKS.md).
+    pub halo: bool,
+}
+
+impl YarnFeatures {
+    /// Everything (the viewer, whose switches change at run time; the tests).
+    pub const ALL: YarnFeatures = YarnFeatures {
+        pbr: true,
+        environment: true,
+        halo: true,
+    };
+
+    /// What renders with `s` need (the halo on).
+    pub fn of_settings(s: &RenderSettings) -> YarnFeatures {
+        YarnFeatures {
+            pbr: s.pbr,
+            environment: s.environment.is_some(),
+            halo: true,
+        }
+    }
+
+    /// The shader defines: [`yarn_defines`] and the switches.
+    pub fn defines(self) -> ShaderDefines {
+        let mut d = yarn_defines();
+        if self.pbr {
+            d = d.flag("FIBRA_PBR");
+        }
+        if self.environment {
+            d = d.flag("FIBRA_ENV");
+        }
+        if !self.halo {
+            d = d.flag("FIBRA_NO_HALO");
+        }
+        d
     }
 }
 
-/// [`yarn_program`], with the physically based model compiled in or not: a program without it
-/// is leaner (llvmpipe runs the `--pbr` terms behind their uniform switch otherwise) and
-/// refuses settings that ask for `--pbr`. Without `halo` (`--no-halo`, the `FIBRA_NO_HALO`
-/// switch) the cores and whole-yarn ribbons are not widened for the flyaways' halo and the
-/// fragment stage has none of its per-sample work (yarn.frag.glsl: about a third of the
-/// frame on llvmpipe at 1280×720, BENCHMARKS.md).
+/// [`yarn_program`], with the `features` asked for compiled in and no others.
 pub fn yarn_program_with(
     gl: &Arc<glow::Context>,
     capture: Option<&[&str]>,
-    pbr: bool,
-    halo: bool,
+    features: YarnFeatures,
 ) -> Result<Program, GlError> {
     let mut stages = vec![
         (Stage::Vertex, "render/yarn.vert.glsl"),
@@ -238,24 +274,21 @@ pub fn yarn_program_with(
         stages.push((Stage::Geometry, "render/yarn.geom.glsl"));
         stages.push((Stage::Fragment, "render/yarn.frag.glsl"));
     }
-    Program::with_sources(
-        gl,
-        &yarn_sources(),
-        &stages,
-        &if halo {
-            yarn_defines_with(pbr)
-        } else {
-            yarn_defines_with(pbr).flag("FIBRA_NO_HALO")
-        },
-        capture,
-    )
+    Program::with_sources(gl, &yarn_sources(), &stages, &features.defines(), capture)
 }
 
-/// The error for settings that ask for `--pbr` of a program built without it.
-pub fn check_pbr(program: &Program, s: &RenderSettings) -> Result<(), GlError> {
+/// The error for settings that ask for `--pbr` or an environment of a program built without
+/// it.
+pub fn check_features(program: &Program, s: &RenderSettings) -> Result<(), GlError> {
     if s.pbr && !program.has_uniform("use_pbr") {
         return Err(GlError::InvalidArgument(
-            "--pbr asked of a yarn program built without it (yarn_program_with(.., true))".into(),
+            "--pbr asked of a yarn program built without it (YarnFeatures::pbr)".into(),
+        ));
+    }
+    if s.environment.is_some() && !program.has_uniform("env_light_count") {
+        return Err(GlError::InvalidArgument(
+            "an environment light asked of a yarn program built without it (YarnFeatures::environment)"
+                .into(),
         ));
     }
     Ok(())
@@ -965,7 +998,7 @@ pub fn gpu_bytes(data: &YarnData, core_width: u32, core_height: u32, curves: u32
 /// and the exact-geometry pass ([`crate::fiber_lines`]) read: which fibers show, ribbon width,
 /// light, shading model and its constants, AO, self-shadows, colour mode.
 pub fn set_shading_uniforms(program: &Program, s: &RenderSettings) -> Result<(), GlError> {
-    check_pbr(program, s)?;
+    check_features(program, s)?;
     let flag = |b: bool| b as i32;
     let set = |name: &str, v: crate::UniformValue| program.set_uniform_if_used(name, v);
     set("show_core", flag(s.show_core).into())?;

@@ -217,21 +217,63 @@ fn std140_layout_check_accepts_the_right_offsets_and_names_wrong_ones() {
 }
 
 #[test]
-fn a_yarn_program_without_the_physically_based_model_refuses_pbr_settings() {
-    use fibra_gl::yarn_renderer::{check_pbr, yarn_program_with};
+fn a_yarn_program_without_pbr_or_the_environment_refuses_settings_that_ask_for_them() {
+    use fibra_gl::yarn_renderer::{check_features, yarn_program_with, YarnFeatures};
     use fibra_gl::RenderSettings;
     let Some((_ctx, gl)) = context() else { return };
     let pbr = RenderSettings {
         pbr: true,
         ..RenderSettings::default()
     };
+    let env = RenderSettings {
+        environment: Some(fibra_light::LightSplit {
+            lights: vec![fibra_light::DirectionalLight {
+                direction: glam::Vec3::Z,
+                irradiance: glam::Vec3::ONE,
+            }],
+            remainder: Default::default(),
+            floor_luminance: 0.0,
+        }),
+        ..RenderSettings::default()
+    };
     let simple = RenderSettings::default();
-    let lean = yarn_program_with(&gl, None, false, true).unwrap();
-    let full = yarn_program_with(&gl, None, true, true).unwrap();
-    // The lean program holds none of --pbr's switch; the full one does.
-    assert!(!lean.has_uniform("use_pbr") && full.has_uniform("use_pbr"));
-    let err = check_pbr(&lean, &pbr).unwrap_err().to_string();
+    let build = |features| yarn_program_with(&gl, None, features).unwrap();
+    let full = build(YarnFeatures::ALL);
+    let no_pbr = build(YarnFeatures {
+        pbr: false,
+        ..YarnFeatures::ALL
+    });
+    let no_env = build(YarnFeatures {
+        environment: false,
+        ..YarnFeatures::ALL
+    });
+    // What settings need is what they get: the default render neither.
+    assert_eq!(
+        YarnFeatures::of_settings(&simple),
+        YarnFeatures {
+            pbr: false,
+            environment: false,
+            halo: true
+        }
+    );
+    assert_eq!(
+        YarnFeatures::of_settings(&env),
+        YarnFeatures {
+            pbr: false,
+            ..YarnFeatures::ALL
+        }
+    );
+    // A lean program holds none of its switch's uniforms; the full one does.
+    assert!(!no_pbr.has_uniform("use_pbr") && full.has_uniform("use_pbr"));
+    assert!(!no_env.has_uniform("env_light_count") && full.has_uniform("env_light_count"));
+    assert!(!no_env.has_uniform("env_sh[0]") && full.has_uniform("env_sh[0]"));
+    let err = check_features(&no_pbr, &pbr).unwrap_err().to_string();
     assert!(err.contains("--pbr"), "{err}");
-    assert!(check_pbr(&lean, &simple).is_ok());
-    assert!(check_pbr(&full, &pbr).is_ok());
+    let err = check_features(&no_env, &env).unwrap_err().to_string();
+    assert!(err.contains("environment"), "{err}");
+    assert!(check_features(&no_pbr, &env).is_ok() && check_features(&no_env, &pbr).is_ok());
+    for p in [&full, &no_pbr, &no_env] {
+        assert!(check_features(p, &simple).is_ok());
+    }
+    assert!(check_features(&full, &pbr).is_ok() && check_features(&full, &env).is_ok());
 }

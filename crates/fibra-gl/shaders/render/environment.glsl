@@ -1,7 +1,14 @@
 // Environment lighting (crates/fibra-light/src/split.rs; docs/lighting.md): N directional
 // lights, each with a layer of a shadow-map array, and an order-2 spherical-harmonics
 // remainder; the fiber-level ambient table (crates/fibra-gen/src/ambient_table.rs).
+// Compiled in only with FIBRA_ENV (yarn_program_with): llvmpipe ran yarn.frag.glsl's
+// environment branch behind `env_light_count == 0` whatever the count said (a third of the
+// default frame at 1280×720, BENCHMARKS.md). Without it the count is the constant 0.
+#ifdef FIBRA_ENV
 uniform int env_light_count;                         // 0: the single light, constant ambient
+#else
+const int env_light_count = 0;
+#endif
 uniform vec3 env_light_direction[ENV_MAX_LIGHTS];    // toward the light, unit
 uniform vec3 env_light_color[ENV_MAX_LIGHTS];        // irradiance at normal incidence / π
 uniform mat4 env_shadow_from_world[ENV_MAX_LIGHTS];

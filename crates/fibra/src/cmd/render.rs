@@ -12,7 +12,7 @@ use anyhow::{bail, Context, Result};
 use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
 use fibra_gl::frame::{bind_and_clear, new_target_as, FrameSize};
 use fibra_gl::yarn_block::max_real_fibers_per_ply;
-use fibra_gl::yarn_renderer::yarn_program_with;
+use fibra_gl::yarn_renderer::{yarn_program_with, YarnFeatures};
 use fibra_gl::{Camera, ColorFormat, CoreImages, Framing, GlError, OffscreenTarget};
 use fibra_gl::{Queries, RenderSettings, YarnRenderer};
 use fibra_model::cloth::{Cloth, ClothOptions};
@@ -325,6 +325,16 @@ impl ViewArgs {
         s
     }
 
+    /// What the yarn program of these options is built with (only that: llvmpipe runs code
+    /// behind a uniform switch whatever it says; `environment`: an environment light is set).
+    pub fn features(&self, environment: bool) -> YarnFeatures {
+        YarnFeatures {
+            pbr: self.pbr,
+            environment,
+            halo: !self.no_halo,
+        }
+    }
+
     pub fn validate(&self) -> Result<()> {
         if !(16..=8192).contains(&self.width) || !(16..=8192).contains(&self.height) {
             bail!(
@@ -480,14 +490,14 @@ pub fn render_with<T>(
         normal_depth_coverage: &core.normal_depth_coverage,
         direction_radial: &core.direction_radial,
     };
+    let environment = view.light_env.split(up)?;
     let mut renderer = YarnRenderer::new(
         &gl,
         cloth,
         core_img,
         colors,
-        yarn_program_with(&gl, None, view.pbr, !view.no_halo)?,
+        yarn_program_with(&gl, None, view.features(environment.is_some()))?,
     )?;
-    let environment = view.light_env.split(up)?;
     if environment.is_some() {
         upload_ambient_table(&mut renderer, cloth)?;
     }

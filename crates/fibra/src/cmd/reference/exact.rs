@@ -49,8 +49,9 @@ pub fn render_exact_as<T>(
     view.validate()?;
     let ctx = fibra_headless::HeadlessContext::new()?;
     let gl = ctx.gl_arc();
-    let mut pass = FiberLines::new(&gl, cloth, colors, lines_program_with(&gl, view.pbr)?)?;
     let environment = view.light_env.split(up)?;
+    let program = lines_program_with(&gl, view.features(environment.is_some()))?;
+    let mut pass = FiberLines::new(&gl, cloth, colors, program)?;
     if environment.is_some() {
         with_ambient_image(cloth, |img| pass.set_ambient_table(img))?;
     }
