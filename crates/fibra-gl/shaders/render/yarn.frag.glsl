@@ -216,17 +216,23 @@ int some_samples(int mask, float share, float u, bool at_least_one) {
 }
 
 // A widened ribbon's halo at v past its edge: α/P where the pixel shows a flyaway, else 0
-// (sparse_alpha); x_ply: where v lies across a core's ply, in E.
+// (sparse_alpha); x_ply: where v lies across a core's ply, in E (0 on a whole-yarn ribbon).
+// One profile lookup and one sparse_alpha for both kinds of ribbon (llvmpipe runs both sides
+// of a branch; one call per kind measured 2–3 % slower on the trellis at 1280×720, within
+// the noise of this machine).
 float halo_alpha_at(float v, out float x_ply) {
-    vec2 uv = vec2(gs.uv.x, v);
-    x_ply = 0.0;
-    if (gs.kind > 3.5) {
-        // v is in yarn radii R; the halo's profile is by x = 1 + (distance − R)/E.
-        float x_halo = 1.0 + (abs(v) - 1.0) * yarn.yarn_half_width / yarn.ply_half_width;
-        return sparse_alpha(uv, x_halo, yarn_halo_at(x_halo));
-    }
-    float a = core_alpha(uv, gs.core_lambda, -1.0, 0.0, x_ply);
-    return x_ply >= 1.0 ? sparse_alpha(uv, x_ply, a) : 0.0;
+    bool yarn_ribbon = gs.kind > 3.5;
+    float lambda = gs.core_lambda;
+    // On a whole-yarn ribbon v is in yarn radii R, and the halo's profile is by
+    // x = 1 + (distance − R)/E; on a core, x across the ply (core_alpha).
+    float x_yarn = 1.0 + (abs(v) - 1.0) * yarn.yarn_half_width / yarn.ply_half_width;
+    float x_core = abs(v) / core_v_span(lambda) * core_half_width_at(lambda) / yarn.ply_half_width;
+    float x = yarn_ribbon ? x_yarn : x_core;
+    x_ply = yarn_ribbon ? 0.0 : x_core;
+    // Past a core's ply: the flyaways of the fibers not drawn (core_alpha).
+    float drawn = lod_fiber_count(lambda) / max(float(yarn.real_fibers_per_ply), 1.0);
+    float a = yarn_ribbon ? yarn_halo_at(x) : (1.0 - lambda * lambda) * halo_at(x, drawn);
+    return yarn_ribbon || x_core >= 1.0 ? sparse_alpha(vec2(gs.uv.x, v), x, a) : 0.0;
 }
 
 void main() {
