@@ -643,7 +643,25 @@ impl YarnRenderer {
         self.set_shadow_uniforms(light.as_ref(), s)?;
         self.set_env_uniforms(s, &env_views)?;
         self.program.bind();
-        self.issue(s, light.is_some(), !env_views.is_empty())
+        self.issue(s, light.is_some(), !env_views.is_empty())?;
+        self.opaque_alpha()
+    }
+
+    /// Every sample's alpha to 1 after the yarn pass, RGB untouched: what SAMPLE_ALPHA_TO_ONE
+    /// is there for, which llvmpipe stops doing once the fragment stage writes gl_SampleMask
+    /// (yarn.frag.glsl's halo). Without this the covered samples kept their coverage alpha:
+    /// 63 % of the pixels of a default 320×240 frame were partly transparent in the PNG and in
+    /// the viewer's blit under egui (window vs headless 3.1/255).
+    fn opaque_alpha(&self) -> Result<(), GlError> {
+        let gl = &*self.gl;
+        // SAFETY: a colour-masked clear of the bound draw framebuffer's first colour buffer;
+        // the mask is restored.
+        unsafe {
+            gl.color_mask(false, false, false, true);
+            gl.clear_buffer_f32_slice(glow::COLOR, 0, &[0.0, 0.0, 0.0, 1.0]);
+            gl.color_mask(true, true, true, true);
+        }
+        crate::check_gl_error(gl, "making the yarn pass opaque")
     }
 
     /// The environment's uniforms: lights, their shadow views, SH, ambient table.
@@ -930,6 +948,10 @@ impl YarnRenderer {
             // covered, whoever composites it afterwards (the viewer blits it under egui).
             gl.enable(glow::SAMPLE_ALPHA_TO_COVERAGE);
             gl.enable(glow::SAMPLE_ALPHA_TO_ONE);
+            // No blending, whatever a caller left on (the viewer's egui pass does): the alpha
+            // written is coverage, and llvmpipe leaves it unchanged (no ALPHA_TO_ONE) where the
+            // fragment stage writes gl_SampleMask, so a blend would mix it with what lies under.
+            gl.disable(glow::BLEND);
             for (first, count) in draw_chunks(0, self.patch_count, self.vertices_per_patch_max(s)) {
                 let mut at = first;
                 while at < first + count {

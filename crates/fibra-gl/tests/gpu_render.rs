@@ -160,6 +160,46 @@ fn knit_swatch_matches_its_golden() {
     assert!((0.2..0.95).contains(&cov), "coverage {cov}");
 }
 
+/// The yarn pass is opaque wherever it draws, and a blend a caller left on changes nothing:
+/// the alpha its fragments write is coverage (alpha-to-coverage), which llvmpipe does not
+/// turn to 1 (ALPHA_TO_ONE) where the fragment stage writes gl_SampleMask, as the halo does.
+/// Before the fix 63 % of a default frame's pixels were partly transparent, and the viewer
+/// (egui leaves blending on) drew the cloth 3 % darker than `fibra render`.
+#[test]
+fn the_yarn_pass_is_opaque_and_ignores_a_blend_left_on() {
+    use glow::HasContext;
+    let Some((_ctx, gl)) = common::context() else {
+        return;
+    };
+    let cloth = common::knit_cloth(3, 2, "cotton1");
+    let r = common::renderer(&gl, &cloth);
+    let size = FrameSize {
+        width: 160,
+        height: 120,
+        msaa: 4,
+    };
+    // Twice the framing distance: cores that stand for their plies, whole-yarn ribbons and
+    // their halo, all partly covered pixels.
+    let cam = framed(&cloth, size, zoom(2.0));
+    let s = RenderSettings::default();
+    let (plain, _, _) = render(&r, &cam, &s, size);
+    // SAFETY: GL state of the current context, reset below.
+    unsafe {
+        gl.enable(glow::BLEND);
+        gl.blend_func(glow::SRC_ALPHA, glow::ONE_MINUS_SRC_ALPHA);
+    }
+    let (blended, _, _) = render(&r, &cam, &s, size);
+    unsafe { gl.disable(glow::BLEND) };
+    let alpha_min = plain.chunks_exact(4).map(|p| p[3]).min().unwrap();
+    assert_eq!(alpha_min, 255, "a partly transparent pixel");
+    assert!(coverage(&plain) > 0.05, "the swatch is drawn");
+    assert!(
+        plain == blended,
+        "blending changed {} bytes",
+        plain.iter().zip(&blended).filter(|(a, b)| a != b).count()
+    );
+}
+
 #[test]
 fn chunked_draws_equal_one_patch_per_draw() {
     let Some((_ctx, gl)) = common::context() else {

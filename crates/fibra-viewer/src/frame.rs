@@ -11,7 +11,7 @@
 use crate::scene::Built;
 use crate::ViewerError;
 use fibra_gl::frame::{render_frame, FrameSize};
-use fibra_gl::yarn_renderer::yarn_program;
+use fibra_gl::yarn_renderer::{yarn_program_with, YarnFeatures};
 use fibra_gl::{
     Camera, CoreImages, OffscreenTarget, Queries, QueryResults, RenderSettings, YarnRenderer,
 };
@@ -26,7 +26,8 @@ pub struct GpuScene {
 
 impl GpuScene {
     /// Upload `built` with per-curve `colors` (sRGB, cycled); with `ambient`, also the yarn
-    /// type's fiber-level ambient table (environment lighting; computed once per yarn type).
+    /// type's fiber-level ambient table and the program's environment lighting (computed once
+    /// per yarn type).
     pub fn upload(
         gl: &Arc<glow::Context>,
         built: Built,
@@ -40,7 +41,17 @@ impl GpuScene {
             normal_depth_coverage: &core.normal_depth_coverage,
             direction_radial: &core.direction_radial,
         };
-        let program = yarn_program(gl, None)?;
+        // `--pbr` stays a switch of the panel; the environment's code is compiled in only with
+        // the ambient table (an environment on or off uploads the cloth again, app.rs), as
+        // `fibra render` builds its program (YarnFeatures).
+        let program = yarn_program_with(
+            gl,
+            None,
+            YarnFeatures {
+                environment: ambient,
+                ..YarnFeatures::ALL
+            },
+        )?;
         let mut renderer = YarnRenderer::new(gl, &built.cloth, images, colors, program)?;
         if ambient {
             let c = &built.cloth;
