@@ -227,7 +227,7 @@ pub struct YarnFeatures {
 }
 
 impl YarnFeatures {
-    /// Everything (the viewer, whose switches change at run time; the tests).
+    /// Everything (the tests; the viewer less the environment while none is on).
     pub const ALL: YarnFeatures = YarnFeatures {
         pbr: true,
         environment: true,
