@@ -327,6 +327,7 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
     };
     for b in 0..PROFILE_BINS {
         let (mut total, mut weight, mut depth) = (0u32, 0.0f64, 0.0f64);
+        let mut by_view = [0u32; VIEW_BINS];
         for i in 0..CELLS_PER_BIN {
             for k in [
                 half_cells + b * CELLS_PER_BIN + i,
@@ -335,16 +336,15 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
                 total += sum[k];
                 weight += ao_sum[k];
                 depth += depth_sum[k];
+                for (t, view) in by_view.iter_mut().zip(&view_sum) {
+                    *t += view[k];
+                }
             }
         }
         out.coverage[b] = total as f32 / (2 * CELLS_PER_BIN) as f32 / layers.max(1) as f32;
-        for (v, profile) in out.by_view.iter_mut().enumerate() {
-            let mut t = 0u32;
-            for i in 0..CELLS_PER_BIN {
-                t += view_sum[v][half_cells + b * CELLS_PER_BIN + i];
-                t += view_sum[v][half_cells - 1 - b * CELLS_PER_BIN - i];
-            }
-            profile[b] = t as f32 / (2 * CELLS_PER_BIN) as f32 / view_layers[v].max(1) as f32;
+        for (v, t) in by_view.iter().enumerate() {
+            out.by_view[v][b] =
+                *t as f32 / (2 * CELLS_PER_BIN) as f32 / view_layers[v].max(1) as f32;
         }
         if total > 0 {
             out.visible_ao[b] = (weight / f64::from(total)) as f32;
@@ -392,8 +392,8 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
     let mut tangents: Vec<[f32; 3]> = Vec::new();
     // Per cell: the nearest fiber's height, radial position and tangent.
     let mut front = vec![(f32::NEG_INFINITY, 0.0f32, [0.0f32; 3]); cells];
+    // Per cell: the summed height of the nearest fiber and how many cross-sections it covered.
     let mut depth = vec![(0.0f64, 0u32); cells];
-    let mut covered = vec![0u32; cells];
     for k in 0..Z_SAMPLES {
         let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
         front
@@ -421,13 +421,10 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
                 }
             }
         }
-        for ((&(y, radial, tangent), d), c) in
-            front.iter().zip(depth.iter_mut()).zip(covered.iter_mut())
-        {
+        for (&(y, radial, tangent), d) in front.iter().zip(depth.iter_mut()) {
             if y > f32::NEG_INFINITY {
                 d.0 += f64::from(y);
                 d.1 += 1;
-                *c += 1;
                 sum += f64::from(ao_weight(radial));
                 count += 1;
                 tangents.push(tangent);
@@ -439,15 +436,26 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
     } else {
         (sum / count as f64) as f32
     };
-    // Folded about the axis, PROFILE_BINS bins over [0, R): the grid spans [−2R, 2R].
+    // Folded about the axis, PROFILE_BINS bins over [0, R) (the grid spans [−2R, 2R]), and
+    // past R the halo's HALO_BINS bins of (HALO_SPAN − 1)·E/HALO_BINS: covered cross-sections
+    // and cells per bin.
     let radius = p.yarn_radius().max(1e-9);
+    let step = (HALO_SPAN - 1.0) * e / HALO_BINS as f32;
+    let edges: [f32; HALO_BINS + 1] = std::array::from_fn(|b| radius + b as f32 * step);
     let mut bins = [(0.0f64, 0u64); PROFILE_BINS];
+    let mut halo_bins = [(0u64, 0u64); HALO_BINS];
     for (k, &(s, c)) in depth.iter().enumerate() {
         let x = ((k as f32 + 0.5) * cell - span).abs();
         let b = (x / radius * PROFILE_BINS as f32) as usize;
         if let Some(bin) = bins.get_mut(b) {
             bin.0 += s;
             bin.1 += u64::from(c);
+        }
+        // The halo bin b holds edges[b] ≤ x < edges[b + 1].
+        let h = edges.partition_point(|&edge| edge <= x);
+        if let Some(bin) = h.checked_sub(1).and_then(|h| halo_bins.get_mut(h)) {
+            bin.0 += u64::from(c);
+            bin.1 += 1;
         }
     }
     let yarn_depth = bins.map(|(s, n)| {
@@ -457,24 +465,13 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
             ((s / n as f64) as f32 / radius).clamp(-1.0, 1.0)
         }
     });
-    let mut halo = [0.0f32; HALO_BINS];
-    let step = (HALO_SPAN - 1.0) * e / HALO_BINS as f32;
-    for (b, h) in halo.iter_mut().enumerate() {
-        let (lo, hi) = (radius + b as f32 * step, radius + (b + 1) as f32 * step);
-        let (mut total, mut n) = (0u64, 0u64);
-        for (k, &c) in covered.iter().enumerate() {
-            let x = ((k as f32 + 0.5) * cell - span).abs();
-            if x >= lo && x < hi {
-                total += u64::from(c);
-                n += 1;
-            }
-        }
-        *h = if n == 0 {
+    let halo = halo_bins.map(|(total, n)| {
+        if n == 0 {
             0.0
         } else {
             (total as f64 / n as f64 / Z_SAMPLES as f64) as f32
-        };
-    }
+        }
+    });
     (ao, tilt_spread(&tangents), yarn_depth, halo)
 }
 
