@@ -325,13 +325,12 @@ impl ViewArgs {
         s
     }
 
-    /// What the yarn program of these options is built with (only that: llvmpipe runs code
-    /// behind a uniform switch whatever it says; `environment`: an environment light is set).
-    pub fn features(&self, environment: bool) -> YarnFeatures {
+    /// What the yarn program for `settings` (made from these options) is built with: what
+    /// they use, and the halo unless `--no-halo`.
+    pub fn features(&self, settings: &RenderSettings) -> YarnFeatures {
         YarnFeatures {
-            pbr: self.pbr,
-            environment,
             halo: !self.no_halo,
+            ..YarnFeatures::of_settings(settings)
         }
     }
 
@@ -490,15 +489,18 @@ pub fn render_with<T>(
         normal_depth_coverage: &core.normal_depth_coverage,
         direction_radial: &core.direction_radial,
     };
-    let environment = view.light_env.split(up)?;
+    let settings = RenderSettings {
+        environment: view.light_env.split(up)?,
+        ..view.settings(&cloth.params.name)
+    };
     let mut renderer = YarnRenderer::new(
         &gl,
         cloth,
         core_img,
         colors,
-        yarn_program_with(&gl, None, view.features(environment.is_some()))?,
+        yarn_program_with(&gl, None, view.features(&settings))?,
     )?;
-    if environment.is_some() {
+    if settings.environment.is_some() {
         upload_ambient_table(&mut renderer, cloth)?;
     }
     let camera = view.camera(up, cloth);
@@ -511,10 +513,6 @@ pub fn render_with<T>(
         },
         format,
     )?;
-    let settings = RenderSettings {
-        environment,
-        ..view.settings(&cloth.params.name)
-    };
     let mut queries = Queries::new(&gl)?;
     let mut last = None;
     let mut times = Vec::new();

@@ -237,7 +237,7 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
                     c,
                     core_img(),
                     seq.colors,
-                    yarn_program_with(&gl, None, view.features(settings.environment.is_some()))?,
+                    yarn_program_with(&gl, None, view.features(&settings))?,
                 )?;
                 if settings.environment.is_some() {
                     crate::cmd::render::upload_ambient_table(&mut r, c)?;

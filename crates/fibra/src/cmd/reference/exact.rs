@@ -49,10 +49,13 @@ pub fn render_exact_as<T>(
     view.validate()?;
     let ctx = fibra_headless::HeadlessContext::new()?;
     let gl = ctx.gl_arc();
-    let environment = view.light_env.split(up)?;
-    let program = lines_program_with(&gl, view.features(environment.is_some()))?;
+    let settings = RenderSettings {
+        environment: view.light_env.split(up)?,
+        ..view.settings(&cloth.params.name)
+    };
+    let program = lines_program_with(&gl, view.features(&settings))?;
     let mut pass = FiberLines::new(&gl, cloth, colors, program)?;
-    if environment.is_some() {
+    if settings.environment.is_some() {
         with_ambient_image(cloth, |img| pass.set_ambient_table(img))?;
     }
     let size = FrameSize {
@@ -62,10 +65,6 @@ pub fn render_exact_as<T>(
     };
     let target = new_target_as(&gl, size, format)?;
     bind_and_clear(&target);
-    let settings = RenderSettings {
-        environment,
-        ..view.settings(&cloth.params.name)
-    };
     // Shadows: every fiber into the light's map (or each environment light's) first, then the
     // frame (two sweeps).
     let shadow = match settings.shadows {
