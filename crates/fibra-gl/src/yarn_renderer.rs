@@ -647,11 +647,12 @@ impl YarnRenderer {
         self.opaque_alpha()
     }
 
-    /// Every sample's alpha to 1 after the yarn pass, RGB untouched: what SAMPLE_ALPHA_TO_ONE
-    /// is there for, which llvmpipe stops doing once the fragment stage writes gl_SampleMask
-    /// (yarn.frag.glsl's halo). Without this the covered samples kept their coverage alpha:
-    /// 63 % of the pixels of a default 320×240 frame were partly transparent in the PNG and in
-    /// the viewer's blit under egui (window vs headless 3.1/255).
+    /// Every sample's alpha to 1 after the yarn pass, RGB untouched: the picture is opaque
+    /// wherever it is covered, whoever composites it afterwards (the viewer blits it under
+    /// egui). The alpha the pass writes is its fragments' coverage (alpha-to-coverage).
+    /// SAMPLE_ALPHA_TO_ONE did this until the fragment stage wrote gl_SampleMask (the halo):
+    /// llvmpipe then skips it, and 63 % of the pixels of a default 320×240 frame were partly
+    /// transparent in the PNG and in the viewer's blit (window vs headless 3.1/255).
     fn opaque_alpha(&self) -> Result<(), GlError> {
         let gl = &*self.gl;
         // SAFETY: a colour-masked clear of the bound draw framebuffer's first colour buffer;
@@ -943,14 +944,10 @@ impl YarnRenderer {
             gl.patch_parameter_i32(glow::PATCH_VERTICES, 4);
             gl.enable(glow::DEPTH_TEST);
             // LOD ribbons cover a fraction of their pixels (yarn.frag.glsl's alpha); every
-            // other fragment has alpha 1, which covers all of its samples as before. The
-            // samples written keep alpha 1 (ALPHA_TO_ONE): the picture is opaque wherever it is
-            // covered, whoever composites it afterwards (the viewer blits it under egui).
+            // other fragment has alpha 1, which covers all of its samples as before. That alpha
+            // is coverage, not opacity (`opaque_alpha` sets it to 1 after the pass), so nothing
+            // blends, whatever a caller left on (the viewer's egui pass does).
             gl.enable(glow::SAMPLE_ALPHA_TO_COVERAGE);
-            gl.enable(glow::SAMPLE_ALPHA_TO_ONE);
-            // No blending, whatever a caller left on (the viewer's egui pass does): the alpha
-            // written is coverage, and llvmpipe leaves it unchanged (no ALPHA_TO_ONE) where the
-            // fragment stage writes gl_SampleMask, so a blend would mix it with what lies under.
             gl.disable(glow::BLEND);
             for (first, count) in draw_chunks(0, self.patch_count, self.vertices_per_patch_max(s)) {
                 let mut at = first;
@@ -966,7 +963,6 @@ impl YarnRenderer {
                 }
             }
             gl.disable(glow::SAMPLE_ALPHA_TO_COVERAGE);
-            gl.disable(glow::SAMPLE_ALPHA_TO_ONE);
             gl.bind_vertex_array(None);
             gl.active_texture(glow::TEXTURE0);
         }

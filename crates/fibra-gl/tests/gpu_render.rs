@@ -161,8 +161,9 @@ fn knit_swatch_matches_its_golden() {
 }
 
 /// The yarn pass is opaque wherever it draws, and a blend a caller left on changes nothing:
-/// the alpha its fragments write is coverage (alpha-to-coverage), which llvmpipe does not
-/// turn to 1 (ALPHA_TO_ONE) where the fragment stage writes gl_SampleMask, as the halo does.
+/// the alpha its fragments write is coverage (alpha-to-coverage), which llvmpipe's
+/// SAMPLE_ALPHA_TO_ONE stops turning to 1 once the fragment stage writes gl_SampleMask, as the
+/// halo does.
 /// Before the fix 63 % of a default frame's pixels were partly transparent, and the viewer
 /// (egui leaves blending on) drew the cloth 3 % darker than `fibra render`.
 #[test]

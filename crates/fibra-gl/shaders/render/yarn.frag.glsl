@@ -185,10 +185,19 @@ float sparse_alpha(vec2 uv, float x_ply, float alpha) {
     return float(h >> 8) * (1.0 / 16777216.0) < p ? alpha / max(p, 1e-6) : 0.0;
 }
 
+// The pixel's samples (at most 16, one bit each in a mask), and the mask of them all.
+int sample_count() {
+    return clamp(gl_NumSamples, 1, 16);
+}
+
+int all_samples() {
+    return (1 << sample_count()) - 1;
+}
+
 // The samples of this pixel whose v lies within [bottom, top], as a sample mask (v at each
 // sample's own position, wherever the driver puts them), and the mean v of the others.
 int samples_within(float bottom, float top, out float v_out) {
-    int n = clamp(gl_NumSamples, 1, 16);
+    int n = sample_count();
     int mask = 0;
     float sum = 0.0;
     for (int i = 0; i < n; i++) {
@@ -208,7 +217,7 @@ int some_samples(int mask, float share, float u, bool at_least_one) {
     int keep = int(floor(clamp(share, 0.0, 1.0) * float(bitCount(mask)) + u));
     keep = at_least_one && share > 0.0 ? max(keep, 1) : keep;
     int out_mask = 0;
-    for (int i = 0; i < clamp(gl_NumSamples, 1, 16); i++) {
+    for (int i = 0; i < sample_count(); i++) {
         bool take = (mask & (1 << i)) != 0 && bitCount(out_mask) < keep;
         out_mask |= take ? 1 << i : 0;
     }
@@ -257,7 +266,7 @@ void main() {
     int inside = -1;
     float halo_out = 0.0;   // the halo's α/P on the samples past the edge of a pixel astride
 #ifndef FIBRA_NO_HALO
-    // (Built with FIBRA_NO_HALO, yarn_program_with(.., false), no ribbon is widened.)
+    // (Built with FIBRA_NO_HALO, YarnFeatures::halo false, no ribbon is widened.)
     bool widened_core = gs.kind < 0.5 && gs.core_lambda < 1.0 && ply_halo_reach > 0.0;
     if (!depth_only && ((gs.kind > 3.5 && yarn_halo_reach > 0.0) || widened_core)) {
         float edge = gs.kind > 3.5 ? 1.0 : core_v_span(gs.core_lambda);
@@ -269,7 +278,7 @@ void main() {
         float v_out;
         inside = samples_within(bottom, top, v_out);
         past_edge = inside == 0;
-        astride = !past_edge && inside != (1 << clamp(gl_NumSamples, 1, 16)) - 1;
+        astride = !past_edge && inside != all_samples();
         // Past the edge: the halo at the pixel's center; astride, the samples past the edge
         // show it as a pixel wholly past it would, at their mean v (some_samples below).
         float x_halo;
@@ -454,7 +463,7 @@ void main() {
         float u = float(hash_u32(pixel.x ^ hash_u32(pixel.y + 0x68e31da4u)) >> 8) * (1.0 / 16777216.0);
         // The fibers' share of the samples on their side, the halo's on the other; alpha-to-
         // coverage then keeps every sample of the mask.
-        gl_SampleMask[0] = some_samples(inside, alpha, u, false) | some_samples(((1 << clamp(gl_NumSamples, 1, 16)) - 1) & ~inside, halo_out, u, true);
+        gl_SampleMask[0] = some_samples(inside, alpha, u, false) | some_samples(all_samples() & ~inside, halo_out, u, true);
         alpha = 1.0;
     }
     frag_color = vec4(color, depth_only ? 1.0 : alpha);
