@@ -43,7 +43,7 @@ pub struct TiltSpread {
     pub cov: [f32; 3],
 }
 /// Bins of the halo profile, from the ply's semi-axis E out to [`HALO_SPAN`]·E: the hairs and
-/// loops that stand out of the ply (the shaders' `ply_halo[8]`).
+/// loops that stand out of the ply (a row of the shaders' `halo_profiles`).
 pub const HALO_BINS: usize = 8;
 /// How far the halo profile reaches, in E (the flyaways of the Cornell presets that stand out
 /// of a ply mostly end within it).

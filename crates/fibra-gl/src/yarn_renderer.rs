@@ -192,6 +192,7 @@ pub fn yarn_defines() -> ShaderDefines {
         .float("HAIR_NOISE_FREQUENCY", HAIR_NOISE_FREQUENCY)
         .int("MAX_SEGMENTS", MAX_SEGMENTS as i64)
         .int("ENV_MAX_LIGHTS", fibra_light::MAX_LIGHTS as i64)
+        .int("HALO_LEVELS", crate::coverage::HALO_LEVELS as i64)
 }
 
 /// The embedded shaders plus the generated yarn block declaration.
@@ -871,11 +872,10 @@ impl YarnRenderer {
         for (i, c) in cov.by_view.iter().flatten().enumerate() {
             self.set(&format!("ply_coverage_by_view[{i}]"), *c)?;
         }
-        for (i, c) in cov.yarn_halo.iter().enumerate() {
-            self.set(&format!("yarn_halo[{i}]"), *c)?;
-        }
-        for (i, c) in cov.halo.iter().flatten().enumerate() {
-            self.set(&format!("ply_halo[{i}]"), *c)?;
+        // The ply's halo levels, then the whole yarn's (yarn_common.glsl YARN_HALO_ROW).
+        let halo = cov.halo.iter().chain([&cov.yarn_halo]).flatten();
+        for (i, c) in halo.enumerate() {
+            self.set(&format!("halo_profiles[{i}]"), *c)?;
         }
         self.set("ply_halo_reach", cov.ply_halo_reach)?;
         self.set("yarn_halo_reach", cov.yarn_halo_reach)?;

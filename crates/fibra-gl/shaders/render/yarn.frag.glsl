@@ -240,7 +240,7 @@ float halo_alpha_at(float v, out float x_ply) {
     x_ply = yarn_ribbon ? 0.0 : x_core;
     // Past a core's ply: the flyaways of the fibers not drawn (core_alpha).
     float drawn = lod_fiber_count(lambda) / max(float(yarn.real_fibers_per_ply), 1.0);
-    float a = yarn_ribbon ? yarn_halo_at(x) : (1.0 - lambda * lambda) * halo_at(x, drawn);
+    float a = yarn_ribbon ? halo_level_at(YARN_HALO_ROW, abs(x)) : (1.0 - lambda * lambda) * halo_at(x, drawn);
     return yarn_ribbon || x_core >= 1.0 ? sparse_alpha(vec2(gs.uv.x, v), x, a) : 0.0;
 }
 

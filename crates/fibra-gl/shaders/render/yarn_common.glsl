@@ -98,9 +98,12 @@ float profile_at(float p[16], float x, bool to_zero) {
 
 // Covered fraction beyond the ply (src/coverage.rs `halo`): 8 bins from E out to
 // PLY_HALO_SPAN·E, the flyaways that stand out of it (Rust: coverage::HALO_SPAN), at 5
-// levels: of the fibers not drawn when 0, ¼, ½, ¾ or all of the real fibers are.
+// levels: of the fibers not drawn when 0, ¼, ½, ¾ or all of the real fibers are. A sixth
+// row, YARN_HALO_ROW, is the same beyond a whole yarn's radius R (src/coverage.rs
+// `yarn_halo`): 8 bins from R to R + (PLY_HALO_SPAN − 1)·E, at x = 1 + (distance − R)/E.
 const float PLY_HALO_SPAN = 2.0;
-uniform float ply_halo[40];
+const int YARN_HALO_ROW = HALO_LEVELS;
+uniform float halo_profiles[(HALO_LEVELS + 1) * 8];
 // How far past the ply's semi-axis, and past a whole yarn's radius, the ribbons reach for the
 // halo, in E (src/coverage.rs halo_reach: where the profiles, zero beyond, hold 95 % of it).
 uniform float ply_halo_reach;
@@ -138,24 +141,8 @@ float halo_level_at(int level, float ax) {
     }
     int i = int(floor(f));
     float w = f - float(i);
-    float a = ply_halo[level * 8 + clamp(i, 0, 7)];
-    float b = i >= 7 ? 0.0 : ply_halo[level * 8 + clamp(i + 1, 0, 7)];
-    return f < 0.0 ? a : mix(a, b, w);
-}
-
-// The same beyond a whole yarn's radius R (src/coverage.rs `yarn_halo`), 8 bins from R to
-// R + (PLY_HALO_SPAN − 1)·E; x = 1 + (distance − R)/E.
-uniform float yarn_halo[8];
-
-float yarn_halo_at(float x) {
-    float f = (abs(x) - 1.0) / (PLY_HALO_SPAN - 1.0) * 8.0 - 0.5;
-    if (f >= 8.0) {
-        return 0.0;
-    }
-    int i = int(floor(f));
-    float w = f - float(i);
-    float a = yarn_halo[clamp(i, 0, 7)];
-    float b = i >= 7 ? 0.0 : yarn_halo[clamp(i + 1, 0, 7)];
+    float a = halo_profiles[level * 8 + clamp(i, 0, 7)];
+    float b = i >= 7 ? 0.0 : halo_profiles[level * 8 + clamp(i + 1, 0, 7)];
     return f < 0.0 ? a : mix(a, b, w);
 }
 
