@@ -119,9 +119,12 @@ pub struct PlyCoverage {
     /// fibers keep ×0.66).
     pub yarn_visible_depth: [f32; PROFILE_BINS],
     /// Covered fraction beyond a whole yarn's radius R (its ribbon's half-width), at
-    /// R + (i + 0.5)/HALO_BINS · (HALO_SPAN − 1) · span from its axis: the halo a whole-yarn
-    /// ribbon draws.
-    pub yarn_halo: [f32; HALO_BINS],
+    /// R + (i + 0.5)/HALO_BINS · (HALO_SPAN − 1) · span from its axis, at the levels of
+    /// `halo` (of the fibers not drawn when l/(HALO_LEVELS − 1) of each ply's real fibers are,
+    /// outermost first): level 0 is the halo a whole-yarn ribbon draws, the others what the
+    /// halo pass draws past cores at λ < 1 (cotton1's keeps 0.87 of level 0 with a quarter of
+    /// the real fibers drawn, 0.63 with all: the inner fibers' flyaways).
+    pub yarn_halo: [[f32; HALO_BINS]; HALO_LEVELS],
     /// How far past the ply's semi-axis E the halo is drawn, in E ([`halo_reach`]); `halo`
     /// is zero beyond it.
     pub ply_halo_reach: f32,
@@ -169,8 +172,10 @@ impl PlyCoverage {
         let (ply_bins, ply_halo_reach) = halo_reach(&halo[0]);
         halo.iter_mut()
             .for_each(|level| level[ply_bins..].iter_mut().for_each(|v| *v = 0.0));
-        let (yarn_bins, yarn_halo_reach) = halo_reach(&yarn_halo);
-        yarn_halo[yarn_bins..].iter_mut().for_each(|v| *v = 0.0);
+        let (yarn_bins, yarn_halo_reach) = halo_reach(&yarn_halo[0]);
+        yarn_halo
+            .iter_mut()
+            .for_each(|level| level[yarn_bins..].iter_mut().for_each(|v| *v = 0.0));
         PlyCoverage {
             span,
             ply,
@@ -372,7 +377,14 @@ fn slope_step(cloth: &Cloth) -> f32 {
 /// Mean smoothstep(r) of the nearest fiber (seen from +y) over the cells a yarn covers, the
 /// spread of those fibers' tilts, their mean height across the yarn, and the covered
 /// fraction beyond the yarn's radius.
-fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; HALO_BINS]) {
+fn visible_yarn(
+    cloth: &Cloth,
+) -> (
+    f32,
+    TiltSpread,
+    [f32; PROFILE_BINS],
+    [[f32; HALO_BINS]; HALO_LEVELS],
+) {
     let t = &cloth.table;
     let c = &cloth.consts;
     let p = &cloth.params;
@@ -394,11 +406,20 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
     let mut front = vec![(f32::NEG_INFINITY, 0.0f32, [0.0f32; 3]); cells];
     // Per cell: the summed height of the nearest fiber and how many cross-sections it covered.
     let mut depth = vec![(0.0f64, 0u32); cells];
+    // The real fibers drawn per ply at each halo level (as `profile`), per cell at one
+    // cross-section the highest fiber index of any ply covering it (−1: none), and per cell
+    // how many cross-sections a fiber not drawn covered at each level.
+    let real = crate::yarn_block::max_real_fibers_per_ply(t.ply_count, t.fibers_per_ply);
+    let drawn: [i64; HALO_LEVELS] =
+        std::array::from_fn(|l| i64::from((l as u32 * real) / (HALO_LEVELS as u32 - 1)));
+    let mut last = vec![-1i64; cells];
+    let mut undrawn = vec![[0u32; HALO_LEVELS]; cells];
     for k in 0..Z_SAMPLES {
         let z = (k as f32 + 0.5) / Z_SAMPLES as f32 * length;
         front
             .iter_mut()
             .for_each(|f| *f = (f32::NEG_INFINITY, 0.0, [0.0; 3]));
+        last.iter_mut().for_each(|l| *l = -1);
         for ply in 0..t.ply_count {
             let center = ply_center_in_yarn(c, ply, z).truncate();
             for j in 0..t.fibers_per_ply {
@@ -409,6 +430,9 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
                 let hi = ((q.x + r) / cell + cells as f32 / 2.0)
                     .ceil()
                     .min(cells as f32) as usize;
+                for l in last.iter_mut().take(hi).skip(lo) {
+                    *l = (*l).max(i64::from(j));
+                }
                 if lo >= hi || !front[lo..hi].iter().any(|fr| q.y > fr.0) {
                     continue;
                 }
@@ -419,6 +443,11 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
                         *fr = (q.y, radial, tangent);
                     }
                 }
+            }
+        }
+        for (&l, u) in last.iter().zip(undrawn.iter_mut()) {
+            for (u, &n) in u.iter_mut().zip(&drawn) {
+                *u += u32::from(l >= n);
             }
         }
         for (&(y, radial, tangent), d) in front.iter().zip(depth.iter_mut()) {
@@ -443,8 +472,8 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
     let step = (HALO_SPAN - 1.0) * e / HALO_BINS as f32;
     let edges: [f32; HALO_BINS + 1] = std::array::from_fn(|b| radius + b as f32 * step);
     let mut bins = [(0.0f64, 0u64); PROFILE_BINS];
-    let mut halo_bins = [(0u64, 0u64); HALO_BINS];
-    for (k, &(s, c)) in depth.iter().enumerate() {
+    let mut halo_bins = [([0u64; HALO_LEVELS], 0u64); HALO_BINS];
+    for (k, (&(s, c), u)) in depth.iter().zip(&undrawn).enumerate() {
         let x = ((k as f32 + 0.5) * cell - span).abs();
         let b = (x / radius * PROFILE_BINS as f32) as usize;
         if let Some(bin) = bins.get_mut(b) {
@@ -454,7 +483,9 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
         // The halo bin b holds edges[b] ≤ x < edges[b + 1].
         let h = edges.partition_point(|&edge| edge <= x);
         if let Some(bin) = h.checked_sub(1).and_then(|h| halo_bins.get_mut(h)) {
-            bin.0 += u64::from(c);
+            for (total, &u) in bin.0.iter_mut().zip(u) {
+                *total += u64::from(u);
+            }
             bin.1 += 1;
         }
     }
@@ -465,12 +496,14 @@ fn visible_yarn(cloth: &Cloth) -> (f32, TiltSpread, [f32; PROFILE_BINS], [f32; H
             ((s / n as f64) as f32 / radius).clamp(-1.0, 1.0)
         }
     });
-    let halo = halo_bins.map(|(total, n)| {
-        if n == 0 {
-            0.0
-        } else {
-            (total as f64 / n as f64 / Z_SAMPLES as f64) as f32
-        }
+    let halo = std::array::from_fn(|level| {
+        halo_bins.map(|(total, n)| {
+            if n == 0 {
+                0.0
+            } else {
+                (total[level] as f64 / n as f64 / Z_SAMPLES as f64) as f32
+            }
+        })
     });
     (ao, tilt_spread(&tangents), yarn_depth, halo)
 }
@@ -571,13 +604,14 @@ mod tests {
             pr.by_view
         );
         println!("yarn halo {:?}", pr.yarn_halo);
+        let yarn_halo = &pr.yarn_halo[0];
         assert!(
-            pr.yarn_halo[0] > 0.0 && pr.yarn_halo[0] < 0.5,
+            yarn_halo[0] > 0.0 && yarn_halo[0] < 0.5,
             "{:?}",
             pr.yarn_halo
         );
         assert!(
-            pr.yarn_halo[HALO_BINS - 1] < pr.yarn_halo[0],
+            yarn_halo[HALO_BINS - 1] < yarn_halo[0],
             "{:?}",
             pr.yarn_halo
         );
@@ -616,7 +650,7 @@ mod tests {
         );
         for (profile, reach) in [
             (&pr.halo[0], pr.ply_halo_reach),
-            (&pr.yarn_halo, pr.yarn_halo_reach),
+            (&pr.yarn_halo[0], pr.yarn_halo_reach),
         ] {
             // Zero past the bins kept, and the reach ends at the center of the first left out.
             let bins = profile.iter().rposition(|v| *v > 0.0).unwrap() + 1;
@@ -638,6 +672,27 @@ mod tests {
         p[HALO_BINS - 1] = 0.2;
         assert_eq!(halo_reach(&p), (HALO_BINS, HALO_SPAN - 1.0));
         assert_eq!(halo_reach(&[0.0; HALO_BINS]), (0, 0.0));
+    }
+
+    /// Past a yarn's radius the halo of the fibers not drawn falls as the outer fibers are
+    /// drawn, bin by bin, to what the inner fibers' flyaways leave; level 0 is every fiber's.
+    #[test]
+    fn the_yarn_halo_falls_as_the_outer_fibers_are_drawn() {
+        let pr = PlyCoverage::new(&cloth(0.0012));
+        let mass = |l: &[f32; HALO_BINS]| l.iter().sum::<f32>();
+        let yarn: Vec<f32> = pr.yarn_halo.iter().map(mass).collect();
+        let ply: Vec<f32> = pr.halo.iter().map(mass).collect();
+        println!("halo mass by level: yarn {yarn:?}, ply {ply:?}");
+        assert!(yarn[0] > 0.0 && ply[0] > 0.0);
+        for w in yarn.windows(2) {
+            assert!(w[1] <= w[0], "{yarn:?}");
+        }
+        for l in 1..HALO_LEVELS {
+            for (a, b) in pr.yarn_halo[l].iter().zip(&pr.yarn_halo[0]) {
+                assert!(a <= b, "level {l}: {:?}", pr.yarn_halo);
+            }
+        }
+        assert!(yarn[HALO_LEVELS - 1] < yarn[0], "{yarn:?}");
     }
 
     #[test]

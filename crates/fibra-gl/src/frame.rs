@@ -87,10 +87,8 @@ pub fn render_frame(
     let target = new_target(gl, size)?;
     bind_and_clear(&target);
     let mut queries = Queries::new(gl)?;
-    let mut drawn = Ok(());
     let results =
-        queries.measure(|| drawn = renderer.draw(camera, size.width, size.height, settings))?;
-    drawn?;
+        renderer.draw_measured(camera, size.width, size.height, settings, &mut queries)?;
     let rgba = target.read_rgba8()?;
     Ok((rgba, results))
 }

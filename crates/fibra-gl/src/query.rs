@@ -3,7 +3,8 @@
 //! # How it works
 //!
 //! [`Queries`] owns one `GL_TIME_ELAPSED` and one `GL_PRIMITIVES_GENERATED` query object.
-//! [`Queries::begin`] / [`Queries::end`] bracket the draws; [`Queries::results`] waits for the
+//! [`Queries::begin`] / [`Queries::end`] bracket the draws ([`Queries::stop_counting`] ends
+//! the primitive count early, for draws that are no fiber segments); [`Queries::results`] waits for the
 //! GPU and returns nanoseconds and the primitive count. `GL_PRIMITIVES_GENERATED` counts the
 //! primitives leaving the last vertex-processing stage: geometry-shader output when there is a
 //! geometry shader (a triangle strip of 4 vertices counts 2), otherwise tessellation output
@@ -33,6 +34,8 @@ pub struct Queries {
     time: glow::Query,
     primitives: glow::Query,
     active: bool,
+    /// The primitive query is active (from begin to stop_counting or end).
+    counting: bool,
 }
 
 impl Queries {
@@ -50,6 +53,7 @@ impl Queries {
                 time,
                 primitives,
                 active: false,
+                counting: false,
             }),
             (time, primitives) => {
                 // SAFETY: deleting a query this function made, which nothing else uses.
@@ -78,7 +82,19 @@ impl Queries {
                 .begin_query(glow::PRIMITIVES_GENERATED, self.primitives);
         }
         self.active = true;
+        self.counting = true;
         crate::check_gl_error(&self.gl, "beginning GPU queries")
+    }
+
+    /// Ends the primitive count within an active span (the timer goes on to [`Queries::end`]):
+    /// the draws after it are timed but not counted. Does nothing outside a span or twice.
+    pub fn stop_counting(&mut self) -> Result<(), GlError> {
+        if self.counting {
+            // SAFETY: our primitive query is the active one of its target (begin succeeded).
+            unsafe { self.gl.end_query(glow::PRIMITIVES_GENERATED) };
+            self.counting = false;
+        }
+        crate::check_gl_error(&self.gl, "ending the primitive count")
     }
 
     /// Stops measuring. Fails if no span is active.
@@ -88,11 +104,9 @@ impl Queries {
                 "Queries::end without begin".into(),
             ));
         }
-        // SAFETY: both targets have our queries active (begin succeeded).
-        unsafe {
-            self.gl.end_query(glow::PRIMITIVES_GENERATED);
-            self.gl.end_query(glow::TIME_ELAPSED);
-        }
+        self.stop_counting()?;
+        // SAFETY: the timer target has our query active (begin succeeded).
+        unsafe { self.gl.end_query(glow::TIME_ELAPSED) };
         self.active = false;
         crate::check_gl_error(&self.gl, "ending GPU queries")
     }
@@ -140,8 +154,10 @@ impl Drop for Queries {
         // SAFETY: the queries belong to this context; an active one is ended first, as
         // deleting an active query would end it anyway.
         unsafe {
-            if self.active {
+            if self.counting {
                 self.gl.end_query(glow::PRIMITIVES_GENERATED);
+            }
+            if self.active {
                 self.gl.end_query(glow::TIME_ELAPSED);
             }
             self.gl.delete_query(self.time);

@@ -13,7 +13,10 @@ use crate::coverage::PlyCoverage;
 use crate::shadow::{LightView, ShadowMap, ShadowMapArray};
 use crate::yarn_block::{max_real_fibers_per_ply, YarnBlock, MAX_ISOLINES};
 use crate::yarn_data::{GpuControlPoint, YarnData};
-use crate::{draw_chunks, isoline_vertices, GlError, Program, ShaderDefines, ShaderSources, Stage};
+use crate::{
+    draw_chunks, isoline_vertices, GlError, Program, Queries, QueryResults, ShaderDefines,
+    ShaderSources, Stage,
+};
 use fibra_model::cloth::Cloth;
 use fibra_model::yarn::fiber::HAIR_NOISE_FREQUENCY;
 use fibra_model::yarn::PERIOD_TABLE_LEN;
@@ -221,9 +224,10 @@ pub struct YarnFeatures {
     /// Environment light: N lights with shadow maps, the SH remainder and the ambient table
     /// (`FIBRA_ENV`). Without it the single light and its constant ambient.
     pub environment: bool,
-    /// The flyaways' halo: cores that stand for their ply and whole-yarn ribbons are widened
-    /// for it and the fragment stage does its per-sample work (off: `--no-halo`,
-    /// `FIBRA_NO_HALO`; about a third of a distant frame on llvmpipe, BENCHMARKS.md).
+    /// The flyaways' halo past the cores that stand for their ply and the whole-yarn ribbons:
+    /// a second program, the halo pass ([`yarn_programs`], `FIBRA_HALO_PASS`), drawn after
+    /// the main one (off: `--no-halo`, BENCHMARKS.md has its cost). The main program is the
+    /// same either way.
     pub halo: bool,
 }
 
@@ -253,14 +257,56 @@ impl YarnFeatures {
         if self.environment {
             d = d.flag("FIBRA_ENV");
         }
-        if !self.halo {
-            d = d.flag("FIBRA_NO_HALO");
-        }
         d
     }
 }
 
-/// [`yarn_program`], with the `features` asked for compiled in and no others.
+/// The programs a [`YarnRenderer`] draws with: the yarn pass, and the halo pass after it when
+/// built with [`YarnFeatures::halo`].
+pub struct YarnPrograms {
+    pub main: Program,
+    pub halo: Option<Program>,
+}
+
+impl From<Program> for YarnPrograms {
+    /// The yarn pass alone (no halo).
+    fn from(main: Program) -> YarnPrograms {
+        YarnPrograms { main, halo: None }
+    }
+}
+
+/// The yarn pass with `features` ([`yarn_program_with`]) and, with `features.halo`, the halo
+/// pass: the same stages built with `FIBRA_HALO_PASS`, which tessellate only the lines that
+/// carry a halo and draw only the strips past their edges (render/yarn.geom.glsl).
+pub fn yarn_programs(
+    gl: &Arc<glow::Context>,
+    features: YarnFeatures,
+) -> Result<YarnPrograms, GlError> {
+    let main = yarn_program_with(gl, None, features)?;
+    let halo = if features.halo {
+        let stages = [
+            (Stage::Vertex, "render/yarn.vert.glsl"),
+            (Stage::TessControl, "render/yarn.tesc.glsl"),
+            (Stage::TessEvaluation, "render/yarn.tese.glsl"),
+            (Stage::Geometry, "render/yarn.geom.glsl"),
+            (Stage::Fragment, "render/yarn.frag.glsl"),
+        ];
+        let defines = features.defines().flag("FIBRA_HALO_PASS");
+        Some(Program::with_sources(
+            gl,
+            &yarn_sources(),
+            &stages,
+            &defines,
+            None,
+        )?)
+    } else {
+        None
+    };
+    Ok(YarnPrograms { main, halo })
+}
+
+/// [`yarn_program`], with the `features` asked for compiled in and no others (the halo is
+/// a program of its own, [`yarn_programs`]).
 pub fn yarn_program_with(
     gl: &Arc<glow::Context>,
     capture: Option<&[&str]>,
@@ -299,6 +345,8 @@ pub fn check_features(program: &Program, s: &RenderSettings) -> Result<(), GlErr
 pub struct YarnRenderer {
     gl: Arc<glow::Context>,
     pub program: Program,
+    /// The halo pass, drawn after `program` ([`yarn_programs`]).
+    halo_program: Option<Program>,
     vao: glow::VertexArray,
     buffers: Vec<glow::Buffer>,
     textures: Vec<glow::Texture>,
@@ -391,8 +439,12 @@ impl YarnRenderer {
         cloth: &Cloth,
         core: CoreImages,
         colors: &[[f32; 3]],
-        program: Program,
+        programs: impl Into<YarnPrograms>,
     ) -> Result<YarnRenderer, GlError> {
+        let YarnPrograms {
+            main: program,
+            halo: halo_program,
+        } = programs.into();
         let data = YarnData::new(cloth);
         let block = YarnBlock::new(cloth);
         let curves = cloth.curves.len() as u32;
@@ -508,10 +560,14 @@ impl YarnRenderer {
             )?;
             gl.bind_texture(glow::TEXTURE_2D, None);
             program.bind_uniform_block("YarnBlock", 0)?;
+            if let Some(h) = &halo_program {
+                h.bind_uniform_block("YarnBlock", 0)?;
+            }
             let gpu_bytes = gpu_bytes(&data, core.width, core.height, curves);
             let r = YarnRenderer {
                 gl: gl.clone(),
                 program,
+                halo_program,
                 vao,
                 buffers: vec![vbo, ebo, ubo],
                 textures: vec![fiber_tex, period_tex, core_nd, core_dr, colors_tex],
@@ -615,19 +671,59 @@ impl YarnRenderer {
         isoline_vertices(self.block.ply_count * (1 + n), segs)
     }
 
+    /// The programs this renderer draws with: the main one, then the halo pass's.
+    fn programs(&self) -> impl Iterator<Item = &Program> {
+        std::iter::once(&self.program).chain(&self.halo_program)
+    }
+
+    /// Set a uniform of every program that uses it.
     fn set(&self, name: &str, v: impl Into<crate::UniformValue>) -> Result<(), GlError> {
-        self.program.set_uniform_if_used(name, v)
+        let v = v.into();
+        for p in self.programs() {
+            p.set_uniform_if_used(name, v)?;
+        }
+        Ok(())
     }
 
     /// Draw into the bound framebuffer of `width × height` (depth test on, already cleared).
     /// With shadows on, the light's shadow map is drawn first (and the framebuffer and
-    /// viewport restored).
+    /// viewport restored); with a halo program, the halo pass last.
     pub fn draw(
         &self,
         camera: &Camera,
         width: u32,
         height: u32,
         s: &RenderSettings,
+    ) -> Result<(), GlError> {
+        self.draw_counting(camera, width, height, s, None)
+    }
+
+    /// [`YarnRenderer::draw`] inside `queries`: the GPU time of the whole draw, the primitives
+    /// of its fiber ribbons (shadow passes included, the halo pass's strips not: they are no
+    /// fiber segments).
+    pub fn draw_measured(
+        &self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        s: &RenderSettings,
+        queries: &mut Queries,
+    ) -> Result<QueryResults, GlError> {
+        queries.begin()?;
+        let drawn = self.draw_counting(camera, width, height, s, Some(&mut *queries));
+        let ended = queries.end();
+        drawn?;
+        ended?;
+        queries.results()
+    }
+
+    fn draw_counting(
+        &self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        s: &RenderSettings,
+        queries: Option<&mut Queries>,
     ) -> Result<(), GlError> {
         let env_lights = s.environment.as_ref().map_or(0, |e| e.lights.len());
         let light = if s.shadows && env_lights == 0 {
@@ -643,8 +739,35 @@ impl YarnRenderer {
         self.set_uniforms(&ViewUniforms::of_camera(camera, width, height), s)?;
         self.set_shadow_uniforms(light.as_ref(), s)?;
         self.set_env_uniforms(s, &env_views)?;
+        // The halo pass (render/yarn.tesc.glsl): with LOD off nothing stands for fibers it does
+        // not draw. Its first part draws the whole-yarn ribbons, widened for their halo, which
+        // the main pass then leaves out; its second the strips of halo past cores, which are no
+        // fiber segments (not counted).
+        let halo = self.halo_program.as_ref().filter(|_| s.lod);
+        self.set("yarn_level_in_halo_pass", halo.is_some() as i32)?;
         self.program.bind();
-        self.issue(s, light.is_some(), !env_views.is_empty())?;
+        let drawn = self.issue(s, light.is_some(), !env_views.is_empty());
+        self.set("yarn_level_in_halo_pass", 0)?;
+        drawn?;
+        if let Some(halo) = halo {
+            halo.bind();
+            let mut queries = queries;
+            let mut drawn = Ok(());
+            for part in [1, 2] {
+                if part == 2 {
+                    if let Some(q) = queries.as_deref_mut() {
+                        q.stop_counting()?;
+                    }
+                }
+                self.set("halo_part", part)?;
+                drawn = self.issue(s, light.is_some(), !env_views.is_empty());
+                if drawn.is_err() {
+                    break;
+                }
+            }
+            self.program.bind();
+            drawn?;
+        }
         self.opaque_alpha()
     }
 
@@ -672,14 +795,17 @@ impl YarnRenderer {
             return self.set("env_light_count", 0);
         };
         let bias_world = 2.0 * self.block.yarn_half_width * self.block.yarn_scale;
-        set_env_uniforms(
-            &self.program,
-            env,
-            views,
-            bias_world,
-            s.shadow_resolution,
-            self.ambient_yarn_radius,
-        )
+        for p in self.programs() {
+            set_env_uniforms(
+                p,
+                env,
+                views,
+                bias_world,
+                s.shadow_resolution,
+                self.ambient_yarn_radius,
+            )?;
+        }
+        Ok(())
     }
 
     /// Render every environment light's view, depth only, into its layer of the shadow-map
@@ -873,7 +999,7 @@ impl YarnRenderer {
             self.set(&format!("ply_coverage_by_view[{i}]"), *c)?;
         }
         // The ply's halo levels, then the whole yarn's (yarn_common.glsl YARN_HALO_ROW).
-        let halo = cov.halo.iter().chain([&cov.yarn_halo]).flatten();
+        let halo = cov.halo.iter().chain(&cov.yarn_halo).flatten();
         for (i, c) in halo.enumerate() {
             self.set(&format!("halo_profiles[{i}]"), *c)?;
         }
@@ -888,9 +1014,10 @@ impl YarnRenderer {
         for (i, d) in self.coverage.yarn_visible_depth.iter().enumerate() {
             self.set(&format!("yarn_visible_depth[{i}]"), *d)?;
         }
-        set_shading_uniforms(&self.program, s)?;
-        self.program
-            .set_uniform_if_used("pbr_ply_density", self.block.ply_optical_density())?;
+        for p in self.programs() {
+            set_shading_uniforms(p, s)?;
+        }
+        self.set("pbr_ply_density", self.block.ply_optical_density())?;
         for (unit, name) in [
             "fiber_table",
             "period_table",

@@ -160,6 +160,54 @@ fn knit_swatch_matches_its_golden() {
     assert!((0.2..0.95).contains(&cov), "coverage {cov}");
 }
 
+/// The halo pass (render/yarn.tesc.glsl) draws the flyaways' halo of distant cloth, which
+/// covers pixels the fibers and cores leave bare, and none of it counts as fiber segments; with
+/// LOD off nothing stands for fibers it does not draw, and the halo changes no pixel.
+#[test]
+fn the_halo_pass_covers_more_of_distant_cloth_but_draws_no_fiber_segment() {
+    use fibra_gl::yarn_renderer::YarnFeatures;
+    let Some((_ctx, gl)) = common::context() else {
+        return;
+    };
+    let cloth = common::knit_cloth(3, 2, "cotton1");
+    let halo = common::renderer(&gl, &cloth);
+    let bare = common::renderer_with(
+        &gl,
+        &cloth,
+        YarnFeatures {
+            halo: false,
+            ..YarnFeatures::ALL
+        },
+    );
+    let size = FrameSize {
+        width: 160,
+        height: 120,
+        msaa: 4,
+    };
+    // Twice and four times the framing distance: cores that stand for their plies, then
+    // whole-yarn ribbons.
+    for z in [2.0, 4.0] {
+        let cam = framed(&cloth, size, zoom(z));
+        let s = RenderSettings::default();
+        let (with, prims_with, _) = render(&halo, &cam, &s, size);
+        let (without, prims_without, _) = render(&bare, &cam, &s, size);
+        let (cw, cb) = (coverage(&with), coverage(&without));
+        println!("zoom {z}: covered {cw:.4} with the halo, {cb:.4} without; primitives {prims_with} vs {prims_without}");
+        assert_eq!(prims_with, prims_without, "zoom {z}");
+        assert!(cw > 1.005 * cb, "zoom {z}: {cw} vs {cb}");
+        let no_lod = RenderSettings {
+            lod: false,
+            ..RenderSettings::default()
+        };
+        let (with, _, _) = render(&halo, &cam, &no_lod, size);
+        let (without, _, _) = render(&bare, &cam, &no_lod, size);
+        assert!(
+            with == without,
+            "zoom {z}: the halo changed a picture without LOD"
+        );
+    }
+}
+
 /// The yarn pass is opaque wherever it draws, and a blend a caller left on changes nothing:
 /// the alpha its fragments write is coverage (alpha-to-coverage), which llvmpipe's
 /// SAMPLE_ALPHA_TO_ONE stops turning to 1 once the fragment stage writes gl_SampleMask, as the

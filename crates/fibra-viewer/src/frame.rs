@@ -11,7 +11,7 @@
 use crate::scene::Built;
 use crate::ViewerError;
 use fibra_gl::frame::{render_frame, FrameSize};
-use fibra_gl::yarn_renderer::{yarn_program_with, YarnFeatures};
+use fibra_gl::yarn_renderer::{yarn_programs, YarnFeatures};
 use fibra_gl::{
     Camera, CoreImages, OffscreenTarget, Queries, QueryResults, RenderSettings, YarnRenderer,
 };
@@ -44,9 +44,8 @@ impl GpuScene {
         // `--pbr` stays a switch of the panel; the environment's code is compiled in only with
         // the ambient table (an environment on or off uploads the cloth again, app.rs), as
         // `fibra render` builds its program (YarnFeatures).
-        let program = yarn_program_with(
+        let program = yarn_programs(
             gl,
-            None,
             YarnFeatures {
                 environment: ambient,
                 ..YarnFeatures::ALL
@@ -94,10 +93,9 @@ pub fn draw_scene(
         return Ok(QueryResults::default());
     };
     let (w, h) = target.size();
-    let mut drawn = Ok(());
-    let r = queries.measure(|| drawn = scene.renderer.draw(camera, w, h, settings))?;
-    drawn?;
-    Ok(r)
+    Ok(scene
+        .renderer
+        .draw_measured(camera, w, h, settings, queries)?)
 }
 
 /// Where the scene lies in the window: right of the panel, full height (pixels).

@@ -12,3 +12,7 @@
     vec3 yarn_tangent;
     flat float lambda;
     float core_lambda; // a core's λ at this point (per vertex: no step between patches)
+#ifdef FIBRA_HALO_PASS
+    float halo_weight; // the halo pass: its profile's weight and level (yarn.geom.glsl)
+    float halo_level;
+#endif

@@ -3,12 +3,18 @@
 // fibers; ambient (with distance AO) + diffuse + cylinder specular or Kajiya-Kay; under an
 // environment, N lights with shadow maps and an SH remainder through the ambient table.
 //
-// How the halo works: cores standing for their ply (λ < 1) and whole-yarn ribbons arrive
-// widened past their fibers' edge (yarn.geom.glsl). Each sample of a pixel is on the fibers'
-// side of that edge or past it (interpolateAtSample): a pixel wholly past it is halo, drawn
-// with probability P in cells fixed on the cloth (sparse_alpha) and discarded before any
-// shading otherwise; a pixel astride it covers the fibers' share of the samples on their side
-// and the halo's of the others (gl_SampleMask, some_samples); the rest is shaded as before.
+// How the halo works: built with FIBRA_HALO_PASS, this stage draws the halo pass: whole-yarn
+// ribbons widened past the yarn's radius (kind 4), and the strips yarn.geom.glsl lays past it
+// where cores at λ < 1 stand for the yarn (kind 5). A pixel past the radius shows a flyaway
+// with probability P in cells fixed on the cloth (sparse_alpha) and is discarded before any
+// shading otherwise; one it shows is shaded as a whole-yarn ribbon's edge. On a widened ribbon
+// v at each sample says which samples lie within the radius (interpolateAtSample): a pixel
+// astride it covers the ribbon's share of those and the halo's of the others (gl_SampleMask,
+// some_samples). A pixel astride a strip's inner edge covers the halo's share of the samples
+// the strip covers (gl_SampleMaskIn); the main pass's fibers cover the others. The main pass
+// runs none of this: llvmpipe runs every instruction of a shader for every fragment, whatever
+// its branches say (the halo's work in the main pass cost +45 % of a distant frame,
+// BENCHMARKS.md).
 #include "render/yarn_common.glsl"
 #include "render/shading.glsl"
 #include "render/shadow.glsl"
@@ -194,15 +200,16 @@ int all_samples() {
     return (1 << sample_count()) - 1;
 }
 
-// The samples of this pixel whose v lies within [bottom, top], as a sample mask (v at each
-// sample's own position, wherever the driver puts them), and the mean v of the others.
-int samples_within(float bottom, float top, out float v_out) {
+// The samples of this pixel whose v lies within [−1, 1] (a widened whole-yarn ribbon's own
+// width), as a sample mask (v at each sample's own position, wherever the driver puts them),
+// and the mean v of the others.
+int samples_within_yarn(out float v_out) {
     int n = sample_count();
     int mask = 0;
     float sum = 0.0;
     for (int i = 0; i < n; i++) {
         float vs = interpolateAtSample(gs.uv, i).y;
-        bool inside = vs >= bottom && vs <= top;
+        bool inside = abs(vs) <= 1.0;
         mask |= inside ? 1 << i : 0;
         sum += inside ? 0.0 : vs;
     }
@@ -224,25 +231,18 @@ int some_samples(int mask, float share, float u, bool at_least_one) {
     return out_mask;
 }
 
-// A widened ribbon's halo at v past its edge: α/P where the pixel shows a flyaway, else 0
-// (sparse_alpha); x_ply: where v lies across a core's ply, in E (0 on a whole-yarn ribbon).
-// One profile lookup and one sparse_alpha for both kinds of ribbon (llvmpipe runs both sides
-// of a branch; one call per kind measured 2–3 % slower on the trellis at 1280×720, within
-// the noise of this machine).
-float halo_alpha_at(float v, out float x_ply) {
-    bool yarn_ribbon = gs.kind > 3.5;
-    float lambda = gs.core_lambda;
-    // On a whole-yarn ribbon v is in yarn radii R, and the halo's profile is by
-    // x = 1 + (distance − R)/E; on a core, x across the ply (core_alpha).
-    float x_yarn = 1.0 + (abs(v) - 1.0) * yarn.yarn_half_width / yarn.ply_half_width;
-    float x_core = abs(v) / core_v_span(lambda) * core_half_width_at(lambda) / yarn.ply_half_width;
-    float x = yarn_ribbon ? x_yarn : x_core;
-    x_ply = yarn_ribbon ? 0.0 : x_core;
-    // Past a core's ply: the flyaways of the fibers not drawn (core_alpha).
-    float drawn = lod_fiber_count(lambda) / max(float(yarn.real_fibers_per_ply), 1.0);
-    float a = yarn_ribbon ? halo_level_at(YARN_HALO_ROW, abs(x)) : (1.0 - lambda * lambda) * halo_at(x, drawn);
-    return yarn_ribbon || x_core >= 1.0 ? sparse_alpha(vec2(gs.uv.x, v), x, a) : 0.0;
+#ifdef FIBRA_HALO_PASS
+// The halo's α/P at v past a yarn's radius where the pixel shows a flyaway, else 0
+// (sparse_alpha): the whole yarn's halo at x = 1 + (distance − R)/E (v is in yarn radii R,
+// held at the radius for the center of a pixel astride it), past cores (kind 5) of the fibers
+// not drawn there (yarn.geom.glsl).
+float halo_alpha_at(float v) {
+    float x = 1.0 + max(abs(v) - 1.0, 0.0) * yarn.yarn_half_width / yarn.ply_half_width;
+    int i = min(int(gs.halo_level), HALO_LEVELS - 2);
+    float a = gs.halo_weight * mix(halo_level_at(YARN_HALO_ROW + i, x), halo_level_at(YARN_HALO_ROW + i + 1, x), gs.halo_level - float(i));
+    return sparse_alpha(vec2(gs.uv.x, v), x, a);
 }
+#endif
 
 void main() {
     gl_SampleMask[0] = -1;
@@ -250,48 +250,29 @@ void main() {
         frag_color = vec4(0.0, 0.0, 0.0, 1.0);
         return;
     }
-    // The halo (yarn.geom.glsl widens the ribbons for it): whether a pixel there shows a
-    // flyaway is decided before anything is shaded, since most show none. x_ply: where the
-    // fragment lies across a core's ply, in E.
+    // x_ply: where the fragment lies across a core's ply, in E; halo_alpha: the halo pass's
+    // α/P (below), −1 in the main pass.
     float x_ply = 0.0;
     float halo_alpha = -1.0;
-    // A widened edge is no triangle edge that MSAA resolves: v at each sample says which
-    // samples lie on the fibers' side of it and which past it (gl_SampleMask), and only a
-    // pixel wholly past it is shaded as halo. Without it the pixels astride the edges of
-    // one-pixel whole-yarn ribbons went to the halo, and the swatch at 4× the framing distance
-    // covered 2.9 % too few pixels; scaling alpha by the pixel's share instead gave +5.0 %
-    // (alpha-to-coverage rounds a small alpha up to a sample).
-    bool past_edge = false;
-    bool astride = false;   // some samples on each side of the edge
-    int inside = -1;
-    float halo_out = 0.0;   // the halo's α/P on the samples past the edge of a pixel astride
-#ifndef FIBRA_NO_HALO
-    // (Built with FIBRA_NO_HALO, YarnFeatures::halo false, no ribbon is widened.)
-    bool widened_core = gs.kind < 0.5 && gs.core_lambda < 1.0 && ply_halo_reach > 0.0;
-    if (!depth_only && ((gs.kind > 3.5 && yarn_halo_reach > 0.0) || widened_core)) {
-        float edge = gs.kind > 3.5 ? 1.0 : core_v_span(gs.core_lambda);
-        // Which sides were widened (yarn.geom.glsl): a core's away from the yarn's axis.
-        bool on_axis = length(gs.yarn_offset) < 1e-6 * yarn.ply_half_width;
-        float out_side = dot(gs.side, gs.yarn_offset);
-        float top = gs.kind > 3.5 || on_axis || out_side > 0.0 ? edge : 1e9;
-        float bottom = gs.kind > 3.5 || on_axis || out_side < 0.0 ? -edge : -1e9;
-        float v_out;
-        inside = samples_within(bottom, top, v_out);
-        past_edge = inside == 0;
-        astride = !past_edge && inside != all_samples();
-        // Past the edge: the halo at the pixel's center; astride, the samples past the edge
-        // show it as a pixel wholly past it would, at their mean v (some_samples below).
-        float x_halo;
-        halo_out = halo_alpha_at(past_edge ? gs.uv.y : v_out, x_halo);
-        x_ply = past_edge ? x_halo : x_ply;
-    }
-#endif
-    if (past_edge) {
+#ifdef FIBRA_HALO_PASS
+    // Whether a pixel of the halo shows a flyaway is decided before anything is shaded, since
+    // most show none. A widened ribbon's samples within the yarn's radius (inside) are the
+    // ribbon's: a pixel with some of them is the ribbon's, or astride its edge; a strip's
+    // pixels are all past it.
+    bool band = gs.kind > 4.5;
+    float v_out;
+    int inside = samples_within_yarn(v_out);
+    inside = band ? 0 : inside;
+    bool astride = inside != 0 && inside != all_samples();
+    // The halo at the pixel's center, or for a pixel astride, at its samples' past the edge.
+    float halo_out = halo_alpha_at(inside == 0 ? gs.uv.y : v_out);
+    if (inside == 0) {
         halo_alpha = halo_out;
         if (halo_alpha < 0.0625) {
             discard;
         }
     }
+#endif
     vec3 V = normalize(camera_position - gs.position);
     vec3 T = normalize(gs.tangent);
     vec3 S = normalize(gs.side);
@@ -458,13 +439,24 @@ void main() {
             color += env_light_color[i] * light_response(L, N, T_shade, V, base, 1.0) * visibility;
         }
     }
+#ifdef FIBRA_HALO_PASS
+    // Alpha-to-coverage would pick the samples of a pixel whatever its triangle covers, and
+    // round a small share down to none of them: a pixel astride a widened ribbon's edge covers
+    // the ribbon's share of the samples within it and the halo's of the others, one astride a
+    // strip's inner edge the halo's share of those the strip covers; then alpha-to-coverage
+    // keeps every sample of the mask. A pixel wholly past the edge goes through
+    // alpha-to-coverage.
+    int covered = gl_SampleMaskIn[0] & all_samples();
+    uvec2 pixel = uvec2(gl_FragCoord.xy);
+    float u = float(hash_u32(pixel.x ^ hash_u32(pixel.y + 0x68e31da4u)) >> 8) * (1.0 / 16777216.0);
     if (astride) {
-        uvec2 pixel = uvec2(gl_FragCoord.xy);
-        float u = float(hash_u32(pixel.x ^ hash_u32(pixel.y + 0x68e31da4u)) >> 8) * (1.0 / 16777216.0);
-        // The fibers' share of the samples on their side, the halo's on the other; alpha-to-
-        // coverage then keeps every sample of the mask.
-        gl_SampleMask[0] = some_samples(inside, alpha, u, false) | some_samples(all_samples() & ~inside, halo_out, u, true);
+        // (A whole-yarn ribbon covers all of its samples within its radius: alpha 1.)
+        gl_SampleMask[0] = inside | some_samples(all_samples() & ~inside, halo_out, u, true);
+        alpha = 1.0;
+    } else if (band && covered != all_samples()) {
+        gl_SampleMask[0] = some_samples(covered, alpha, u, true);
         alpha = 1.0;
     }
+#endif
     frag_color = vec4(color, depth_only ? 1.0 : alpha);
 }

@@ -2,14 +2,23 @@
 // Yarn pass, geometry stage: every fiber segment becomes a camera-facing ribbon (seed §7, §17).
 // The core fiber's ribbon has the ply's width, widened by λ² as real fibers drop out with
 // distance (seed §16); real fibers get their own width. A segment that crosses the free end of
-// a hair period is dropped: that cuts the isoline into hairs (seed §10). A core standing for
-// its ply's fibers (λ < 1) is widened past the ply (ply_halo_reach), a whole-yarn ribbon past
-// the yarn (yarn_halo_reach): the halo of the flyaways of the fibers not drawn, which the
-// fragment stage draws sparsely beyond the ribbon's own edge.
+// a hair period is dropped: that cuts the isoline into hairs (seed §10).
+//
+// Built with FIBRA_HALO_PASS (the halo pass, drawn after the main one), the line is the yarn's
+// center where the yarn stands for fibers it does not draw (yarn.tesc.glsl), and the halo of
+// the flyaways of those fibers reaches yarn_halo_reach past the yarn's radius on both sides,
+// drawn sparsely by the fragment stage. A whole-yarn ribbon (kind 4) is widened by that reach
+// (no triangle more: llvmpipe's cost is mostly per triangle). Past cores (kind 5, drawn by the
+// main pass) the halo is two strips of its own from the yarn's radius out, whose inner edge
+// MSAA resolves as any triangle edge. The main pass runs none of the halo's work.
 #include "render/yarn_common.glsl"
 #include "yarn/flyaway.glsl"
 layout(lines) in;
+#ifdef FIBRA_HALO_PASS
+layout(triangle_strip, max_vertices = 8) out;
+#else
 layout(triangle_strip, max_vertices = 4) out;
+#endif
 
 in TeOut {
 #include "render/te_out.glsl"
@@ -23,7 +32,6 @@ uniform bool show_core;
 uniform bool show_regular;
 uniform bool show_loop;
 uniform bool show_hair;
-uniform bool depth_only;         // the shadow-map pass (yarn.frag.glsl): no halo
 uniform float min_width_px; // ribbons never thinner than this many pixels (MSAA resolves them)
 
 bool kind_shown(float kind) {
@@ -33,7 +41,22 @@ bool kind_shown(float kind) {
     return show_hair;
 }
 
+#ifdef FIBRA_HALO_PASS
+// Past cores the halo's weight, fitted on the swatch at ½×, 1× and 2× the framing distance
+// (cores at λ < 1) against the exact fibers' covered pixels: weight 1 gave +0.8, +0.4,
+// +3.1 %, none −0.9, −3.0, −4.1 %, 0.7 gives +0.3, −0.4, +1.6 % (FIDELITY.md). Where a ply's
+// halo lay over its own yarn it covered nothing new; past the yarn's radius every pixel is.
+const float HALO_PAST_CORES = 0.7;
+// gs.halo_weight and gs.halo_level of the vertices emitted next.
+float emit_halo_weight = 1.0;
+float emit_halo_level = 0.0;
+#endif
+
 void emit_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, float core_lambda) {
+#ifdef FIBRA_HALO_PASS
+    gs.halo_weight = emit_halo_weight;
+    gs.halo_level = emit_halo_level;
+#endif
     gs.position = q;
     gs.tangent = te[i].tangent;
     gs.side = side;
@@ -62,8 +85,18 @@ void main() {
         return;
     }
     float lambda = te[0].lambda;
+#ifdef FIBRA_HALO_PASS
+    // Past cores, each end's own λ: a segment whose ends both draw every fiber has no halo.
+    bool band = kind > 4.5;
+    float halo_lambda[2];
+    for (int i = 0; i < 2; i++) {
+        halo_lambda[i] = band ? lod_lambda_at(length(camera_position - te[i].position)) : lambda;
+    }
+    if (band && min(halo_lambda[0], halo_lambda[1]) >= 1.0) {
+        return;
+    }
+#endif
     float half_yarn;
-    float v_span = 1.0;
     if (kind > 3.5) {
         // Yarn-level LOD: the whole yarn as one ribbon.
         half_yarn = yarn.yarn_half_width;
@@ -74,58 +107,68 @@ void main() {
     } else {
         half_yarn = yarn.fiber_radius / yarn.yarn_scale;
     }
-    // The halo (yarn.frag.glsl sparse_alpha) widens the ribbon itself rather than adding
-    // strips: v keeps its slope across, so |v| past v_span (a core) or past 1 (a whole-yarn
-    // ribbon) is beyond the fibers' own extent. A core widens only on the side away from the
-    // yarn's axis: the other lies over the yarn's own plies, where hairs change neither what
-    // is covered nor, much, its light (a ply on the axis: both sides).
-#ifdef FIBRA_NO_HALO
-    bool halo = false;
-#else
-    bool halo = !depth_only && (kind > 3.5 || kind < 0.5);
-#endif
-    float out_side = 0.0;
-    bool on_axis = length(te[0].yarn_offset) < 1e-6 * yarn.ply_half_width;
-    // A core widens at both ends where either stands for its ply's fibers (λ < 1), as the
-    // fragment stage reads it from the interpolated λ.
-    bool core_halo = kind < 0.5 && ply_halo_reach > 0.0
-        && min(lod_lambda_at(length(camera_position - te[0].position)), lod_lambda_at(length(camera_position - te[1].position))) < 1.0;
+    vec3 sides[2];
+    float half_ws[2];
+    float v_spans[2];
+    float core_lambdas[2];
     for (int i = 0; i < 2; i++) {
         vec3 p = te[i].position;
         vec3 view = normalize(camera_position - p);
         vec3 side = cross(te[i].tangent, view);
         float len = length(side);
-        side = len > 1e-6 ? side / len : normalize(cross(te[i].tangent, vec3(0.0, 0.0, 1.0) + view));
-        if (i == 0) {
-            out_side = dot(side, te[0].yarn_offset);
-        }
+        sides[i] = len > 1e-6 ? side / len : normalize(cross(te[i].tangent, vec3(0.0, 0.0, 1.0) + view));
         float dist = length(camera_position - p);
         float min_half = 0.5 * min_width_px * dist / pixels_per_unit_at_1;
         // A core's λ at this end (1 with LOD off; the exact pass draws no cores).
-        float core_lambda = kind < 0.5 ? lod_lambda_at(dist) : lambda;
+        core_lambdas[i] = kind < 0.5 ? lod_lambda_at(dist) : lambda;
+        v_spans[i] = 1.0;
         if (kind < 0.5) {
-            half_yarn = core_half_width_at(core_lambda);
-            v_span = core_v_span(core_lambda);
+            half_yarn = core_half_width_at(core_lambdas[i]);
+            v_spans[i] = core_v_span(core_lambdas[i]);
         }
         float half_w = max(half_yarn * yarn.yarn_scale, (kind < 0.5 || kind > 3.5) ? 0.0 : min_half);
         if (kind > 0.5 && kind < 3.5) {
             // The fiber fading in or out with λ: a narrower ribbon covers less of its pixels.
             half_w *= fiber_fade(lambda, te[0].fiber);
         }
-        // How far each side reaches (world units): the halo ends (1 + ply_halo_reach)·E from a
-        // ply's center, yarn_halo_reach·E past a whole yarn's radius (src/coverage.rs
-        // halo_reach).
-        float outer = half_w;
-        if (halo && kind > 3.5) {
-            outer = half_w + yarn_halo_reach * yarn.ply_half_width * yarn.yarn_scale;
-        } else if (halo && core_halo) {
-            outer = (1.0 + ply_halo_reach) * yarn.ply_half_width * yarn.yarn_scale;
-        }
+        half_ws[i] = half_w;
+    }
+#ifndef FIBRA_HALO_PASS
+    for (int i = 0; i < 2; i++) {
         for (int s = -1; s <= 1; s += 2) {
-            bool widen = kind > 3.5 || on_axis || float(s) * out_side > 0.0;
-            float reach = widen ? outer : half_w;
-            emit_vertex(i, p + float(s) * reach * side, side, float(s) * v_span * reach / max(half_w, 1e-12), kind, lambda, core_lambda);
+            float h = half_ws[i];
+            emit_vertex(i, te[i].position + float(s) * h * sides[i], sides[i], float(s) * v_spans[i] * h / max(h, 1e-12), kind, lambda, core_lambdas[i]);
         }
     }
     EndPrimitive();
+#else
+    // v keeps the ribbon's slope across, so |v| past 1 is beyond the yarn's radius; reach:
+    // yarn_halo_reach·E past it (src/coverage.rs halo_reach).
+    float reach_world = yarn_halo_reach * yarn.ply_half_width * yarn.yarn_scale;
+    if (!band) {
+        for (int i = 0; i < 2; i++) {
+            for (int s = -1; s <= 1; s += 2) {
+                float h = half_ws[i];
+                float outer = h + reach_world;
+                emit_vertex(i, te[i].position + float(s) * outer * sides[i], sides[i], float(s) * outer / max(h, 1e-12), kind, lambda, lambda);
+            }
+        }
+        EndPrimitive();
+        return;
+    }
+    // Past cores, the whole yarn's halo of the fibers they do not draw: its level at the share
+    // drawn, weighed by 1 − λ² as core_alpha weighs the ply's (yarn.frag.glsl).
+    for (int s = -1; s <= 1; s += 2) {
+        for (int i = 0; i < 2; i++) {
+            float h = half_ws[i];
+            emit_halo_weight = HALO_PAST_CORES * (1.0 - halo_lambda[i] * halo_lambda[i]);
+            emit_halo_level = halo_level_of(halo_lambda[i]);
+            for (int k = 0; k < 2; k++) {
+                float reach = k == 0 ? h : h + reach_world;
+                emit_vertex(i, te[i].position + float(s) * reach * sides[i], sides[i], float(s) * reach / max(h, 1e-12), kind, lambda, halo_lambda[i]);
+            }
+        }
+        EndPrimitive();
+    }
+#endif
 }

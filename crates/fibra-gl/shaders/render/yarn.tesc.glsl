@@ -1,7 +1,8 @@
 #version 450 core
 // Yarn pass, tessellation control: frustum culling and level of detail per yarn segment
 // (seed §15, Wu & Yuksel 2017). Isoline count = K·(1 + n): per ply one core fiber and n real
-// fibers, n = n_max·λ²; segments per isoline from the segment's screen length.
+// fibers, n = n_max·λ²; segments per isoline from the segment's screen length. Built with
+// FIBRA_HALO_PASS (the halo pass), the whole-yarn ribbons or the yarn's center past cores.
 #include "render/yarn_common.glsl"
 layout(vertices = 4) out;
 in vec4 v_position_z[];
@@ -12,13 +13,21 @@ out vec4 tc_normal_curve[];
 out vec2 tc_speeds[];
 patch out float tc_lambda;
 patch out float tc_fibers_per_ply;
-patch out float tc_yarn_level; // 1: the whole yarn as one ribbon (below yarn_lod_px)
+patch out float tc_yarn_level; // 1: the whole yarn as one ribbon (below yarn_lod_px); 2: the halo past cores
 
 uniform bool cull_enabled;
 uniform float yarn_lod_px;       // a yarn narrower than this is one ribbon (0: never)
 uniform float segment_px;        // target screen length of one fiber segment
 uniform int forced_segments;     // > 0: fixed segments per isoline (tests)
 uniform float z_step;            // finest sample spacing along the yarn, yarn units
+
+#ifdef FIBRA_HALO_PASS
+uniform int halo_part;           // 1: whole-yarn ribbons; 2: the halo past cores
+// The halo pass's segments past cores, in segment_px (main).
+const float HALO_SEGMENT_SCALE = 4.0;
+#else
+uniform bool yarn_level_in_halo_pass; // whole-yarn ribbons are drawn by the halo pass
+#endif
 
 void main() {
     tc_position_z[gl_InvocationID] = v_position_z[gl_InvocationID];
@@ -52,9 +61,32 @@ void main() {
     float len_yarn = abs(v_position_z[2].w - v_position_z[1].w);
     int finest = max(1, int(ceil(len_yarn / z_step)));
     int segments = forced_segments > 0 ? forced_segments : clamp(int(ceil(len_px / segment_px)), 1, min(finest, MAX_SEGMENTS));
+#ifdef FIBRA_HALO_PASS
+    // The halo pass (yarn.geom.glsl, BENCHMARKS.md), in two draws. Part 1: the whole-yarn
+    // ribbons, widened for their halo (the main pass leaves them to it). Part 2: the yarn's
+    // center where its cores stand for fibers they do not draw (λ < 1 at the patch's farthest
+    // point; the geometry stage weighs each segment's ends), for the strips of halo past its
+    // radius, in segments HALO_SEGMENT_SCALE times longer than the fibers': their inner edge is
+    // the yarn's ragged outline, not an edge of theirs, and llvmpipe's cost is mostly per
+    // triangle.
+    if (halo_part == 1) {
+        isolines = yarn_level ? 1 : 0;
+    } else {
+        isolines = !yarn_level && yarn_halo_reach > 0.0 && lod_lambda_at(dist + radius) < 1.0 ? 1 : 0;
+        if (forced_segments <= 0) {
+            segments = clamp(int(ceil(len_px / (HALO_SEGMENT_SCALE * segment_px))), 1, min(finest, MAX_SEGMENTS));
+        }
+    }
+    n = 0;
+    float yarn_line = halo_part == 1 ? 1.0 : 2.0;
+#else
+    // With a halo pass the whole-yarn ribbons are its own (part 1).
+    isolines = yarn_level && yarn_level_in_halo_pass ? 0 : isolines;
+    float yarn_line = yarn_level ? 1.0 : 0.0;
+#endif
     tc_lambda = lambda;
     tc_fibers_per_ply = yarn_level ? 0.0 : float(n);
-    tc_yarn_level = yarn_level ? 1.0 : 0.0;
+    tc_yarn_level = yarn_line;
     gl_TessLevelOuter[0] = visible ? float(isolines) : 0.0;
     gl_TessLevelOuter[1] = visible ? float(segments) : 0.0;
 }

@@ -1,6 +1,6 @@
 #version 450 core
 // Yarn pass, tessellation evaluation: isoline j of a patch is, per ply, the core fiber
-// (first line) or real fiber j−1 (outermost first), seed §17.
+// (first line) or real fiber j−1 (outermost first), seed §17; in the halo pass the yarn center.
 #include "render/yarn_eval.glsl"
 layout(isolines, equal_spacing) in;
 in vec4 tc_position_z[];
@@ -22,11 +22,18 @@ void main() {
     vec4 cp[4] = vec4[4](tc_position_z[0], tc_position_z[1], tc_position_z[2], tc_position_z[3]);
     // The rest pose's end speeds of this segment: z(t) of a material point is fixed in motion.
     vec2 speeds = vec2(tc_speeds[1].x, tc_speeds[2].y);
+#ifdef FIBRA_HALO_PASS
+    // The halo pass: the yarn center only (yarn.tesc.glsl), a whole-yarn ribbon (kind 4) or
+    // the line of the halo past cores (kind 5).
+    YarnVertex v = eval_yarn_center(cp, tc_normal_curve[1].xyz, tc_normal_curve[2].xyz, speeds, gl_TessCoord.x);
+    v.kind = tc_yarn_level > 1.5 ? 5.0 : 4.0;
+#else
     YarnVertex v = eval_yarn_vertex(cp, tc_normal_curve[1].xyz, tc_normal_curve[2].xyz, speeds, gl_TessCoord.x, ply, fiber);
     if (tc_yarn_level > 0.5) {
         // Yarn-level LOD: one ribbon along the yarn center (kind 4).
         v = eval_yarn_center(cp, tc_normal_curve[1].xyz, tc_normal_curve[2].xyz, speeds, gl_TessCoord.x);
     }
+#endif
     te.position = v.position;
     te.tangent = v.tangent;
     te.kind = v.kind;

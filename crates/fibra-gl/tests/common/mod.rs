@@ -201,6 +201,15 @@ pub fn renderer(
     gl: &Arc<glow::Context>,
     cloth: &fibra_model::cloth::Cloth,
 ) -> fibra_gl::YarnRenderer {
+    renderer_with(gl, cloth, fibra_gl::yarn_renderer::YarnFeatures::ALL)
+}
+
+/// [`renderer`] with its programs built with `features` only.
+pub fn renderer_with(
+    gl: &Arc<glow::Context>,
+    cloth: &fibra_model::cloth::Cloth,
+    features: fibra_gl::yarn_renderer::YarnFeatures,
+) -> fibra_gl::YarnRenderer {
     use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
     let p = &cloth.params;
     let real = fibra_gl::yarn_block::max_real_fibers_per_ply(p.ply_count, p.fibers_per_ply);
@@ -215,7 +224,8 @@ pub fn renderer(
         normal_depth_coverage: &core.normal_depth_coverage,
         direction_radial: &core.direction_radial,
     };
-    let program = fibra_gl::yarn_renderer::yarn_program(gl, None).unwrap_or_else(|e| panic!("{e}"));
+    let program =
+        fibra_gl::yarn_renderer::yarn_programs(gl, features).unwrap_or_else(|e| panic!("{e}"));
     fibra_gl::YarnRenderer::new(gl, cloth, images, &COLORS, program)
         .unwrap_or_else(|e| panic!("{e}"))
 }

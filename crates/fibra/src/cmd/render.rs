@@ -12,7 +12,7 @@ use anyhow::{bail, Context, Result};
 use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
 use fibra_gl::frame::{bind_and_clear, new_target_as, FrameSize};
 use fibra_gl::yarn_block::max_real_fibers_per_ply;
-use fibra_gl::yarn_renderer::{yarn_program_with, YarnFeatures};
+use fibra_gl::yarn_renderer::{yarn_programs, YarnFeatures};
 use fibra_gl::{Camera, ColorFormat, CoreImages, Framing, GlError, OffscreenTarget};
 use fibra_gl::{Queries, RenderSettings, YarnRenderer};
 use fibra_model::cloth::{Cloth, ClothOptions};
@@ -498,7 +498,7 @@ pub fn render_with<T>(
         cloth,
         core_img,
         colors,
-        yarn_program_with(&gl, None, view.features(&settings))?,
+        yarn_programs(&gl, view.features(&settings))?,
     )?;
     if settings.environment.is_some() {
         upload_ambient_table(&mut renderer, cloth)?;
@@ -519,10 +519,8 @@ pub fn render_with<T>(
     for _ in 0..frames.max(1) {
         let start = Instant::now();
         bind_and_clear(&target);
-        let mut err = Ok(());
         let r =
-            queries.measure(|| err = renderer.draw(&camera, view.width, view.height, &settings))?;
-        err?;
+            renderer.draw_measured(&camera, view.width, view.height, &settings, &mut queries)?;
         // SAFETY: waits for the frame on the current context, so the wall time is the frame's.
         unsafe { gl.finish() };
         times.push(start.elapsed().as_secs_f64());

@@ -20,7 +20,7 @@ use anyhow::{bail, Result};
 use fibra_gen::core_texture::{cached_core_texture, CoreTextureOptions};
 use fibra_gl::frame::{bind_and_clear, new_target, new_target_as, FrameSize};
 use fibra_gl::yarn_block::max_real_fibers_per_ply;
-use fibra_gl::yarn_renderer::yarn_program_with;
+use fibra_gl::yarn_renderer::yarn_programs;
 use fibra_gl::{ColorFormat, CoreImages, Framing, YarnRenderer};
 use fibra_model::cloth::Cloth;
 use glow::HasContext;
@@ -237,7 +237,7 @@ pub fn render(seq: Sequence, out: &Path) -> Result<()> {
                     c,
                     core_img(),
                     seq.colors,
-                    yarn_program_with(&gl, None, view.features(&settings))?,
+                    yarn_programs(&gl, view.features(&settings))?,
                 )?;
                 if settings.environment.is_some() {
                     crate::cmd::render::upload_ambient_table(&mut r, c)?;
