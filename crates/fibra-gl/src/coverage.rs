@@ -42,21 +42,21 @@ pub struct TiltSpread {
     /// Covariance (xx, xy, yy).
     pub cov: [f32; 3],
 }
-/// Bins of the halo profile, from the ply's semi-axis E out to [`HALO_SPAN`]·E: the hairs and
-/// loops that stand out of the ply (a row of the shaders' `halo_profiles`).
+/// Bins of the halo profile, from a yarn's radius R out to R + ([`HALO_SPAN`] − 1)·E: the
+/// hairs and loops that stand out of the yarn (a row of the shaders' `halo_profiles`).
 pub const HALO_BINS: usize = 8;
-/// How far the halo profile reaches, in E (the flyaways of the Cornell presets that stand out
-/// of a ply mostly end within it).
+/// How far the halo profile reaches past R, in E, plus one (the flyaways of the Cornell
+/// presets that stand out of a yarn mostly end within a ply's semi-axis of it).
 pub const HALO_SPAN: f32 = 2.0;
 /// Halo profiles, one per number of real fibers drawn: level l is of the fibers not drawn
-/// when the first l/(HALO_LEVELS − 1) of a ply's real fibers are (outermost first, as the
+/// when the first l/(HALO_LEVELS − 1) of each ply's real fibers are (outermost first, as the
 /// tessellation draws them; they draw their own flyaways).
 pub const HALO_LEVELS: usize = 5;
-/// The share of a halo profile's covered fraction (summed over its bins, at the level where
-/// no real fiber is drawn) that the ribbons widen to reach: the outermost bins hold a few
+/// The share of the halo profile's covered fraction (summed over its bins, at the level where
+/// no real fiber is drawn) that the halo pass reaches out to: the outermost bins hold a few
 /// straggling hairs, and a fragment rasterized there costs even where it shows none (most
 /// halo fragments show none; on llvmpipe the glove's far view ran 26 % more shader
-/// instructions with the halo out to HALO_SPAN·E, FIDELITY.md).
+/// instructions with the halo out to HALO_SPAN, FIDELITY.md).
 pub const HALO_MASS_DRAWN: f32 = 0.95;
 /// Bins of the view's angle ψ ∈ [0°, 90°] from the ply's radial direction (its ellipse's
 /// short axis, Zhao et al. 2016 Eq. 4): the ply seen along it shows its long semi-axis, across
@@ -66,9 +66,6 @@ pub const VIEW_BINS: usize = 4;
 pub const Z_SAMPLES: usize = 384;
 /// Fine cells per profile bin (each side of the center).
 const CELLS_PER_BIN: usize = 32;
-/// Fine cells (of the same width) per halo bin.
-const HALO_CELLS_PER_BIN: usize =
-    (HALO_SPAN as usize - 1) * PROFILE_BINS * CELLS_PER_BIN / HALO_BINS;
 
 /// Covered fraction across a ply, from its center outward.
 #[derive(Clone, Debug, PartialEq)]
@@ -77,11 +74,6 @@ pub struct PlyCoverage {
     pub span: f32,
     /// Covered fraction at (i + 0.5)/PROFILE_BINS · span from a ply's center.
     pub ply: [f32; PROFILE_BINS],
-    /// Covered fraction beyond the ply, at (1 + (i + 0.5)/HALO_BINS · (HALO_SPAN − 1)) · span
-    /// from its center: the flyaways that stand out of it, which a core standing for all of
-    /// its fibers draws as a faint halo (issue 8: without it the swatch's distant views
-    /// covered 3 % fewer pixels than the exact fibers).
-    pub halo: [[f32; HALO_BINS]; HALO_LEVELS],
     /// The covered fraction across the ply (as `ply`) by the view's angle ψ from the ply's
     /// radial direction, bin b over [b, b + 1)·90°/VIEW_BINS: a ply's elliptic cross-section
     /// turns with its twist, and seen across its short axis it ends at the short semi-axis,
@@ -120,15 +112,14 @@ pub struct PlyCoverage {
     pub yarn_visible_depth: [f32; PROFILE_BINS],
     /// Covered fraction beyond a whole yarn's radius R (its ribbon's half-width), at
     /// R + (i + 0.5)/HALO_BINS · (HALO_SPAN − 1) · span from its axis, at the levels of
-    /// `halo` (of the fibers not drawn when l/(HALO_LEVELS − 1) of each ply's real fibers are,
-    /// outermost first): level 0 is the halo a whole-yarn ribbon draws, the others what the
-    /// halo pass draws past cores at λ < 1 (cotton1's keeps 0.87 of level 0 with a quarter of
-    /// the real fibers drawn, 0.63 with all: the inner fibers' flyaways).
+    /// [`HALO_LEVELS`] (of the fibers not drawn when l/(HALO_LEVELS − 1) of each ply's real
+    /// fibers are, outermost first): level 0 is the halo a whole-yarn ribbon draws, the others
+    /// what the halo pass draws past cores at λ < 1 (cotton1's keeps 0.87 of level 0 with a
+    /// quarter of the real fibers drawn, 0.63 with all: the inner fibers' flyaways). Issue 8:
+    /// without it the swatch's distant views covered 3 % fewer pixels than the exact fibers.
     pub yarn_halo: [[f32; HALO_BINS]; HALO_LEVELS],
-    /// How far past the ply's semi-axis E the halo is drawn, in E ([`halo_reach`]); `halo`
-    /// is zero beyond it.
-    pub ply_halo_reach: f32,
-    /// The same past a whole yarn's radius, for `yarn_halo`.
+    /// How far past a whole yarn's radius the halo is drawn, in E ([`halo_reach`]);
+    /// `yarn_halo` is zero beyond it.
     pub yarn_halo_reach: f32,
 }
 
@@ -159,7 +150,6 @@ impl PlyCoverage {
         let span = p.ellipse_long.max(p.ellipse_short);
         let Profiles {
             coverage: ply,
-            halo,
             by_view,
             visible_ao: ply_visible_ao,
             visible_depth: ply_visible_depth,
@@ -168,10 +158,6 @@ impl PlyCoverage {
         let (yarn_visible_ao, yarn_visible_tilt, yarn_visible_depth, mut yarn_halo) =
             visible_yarn(cloth);
         // Beyond the reach drawn the halo is left out (its level 0 is the widest).
-        let mut halo = halo;
-        let (ply_bins, ply_halo_reach) = halo_reach(&halo[0]);
-        halo.iter_mut()
-            .for_each(|level| level[ply_bins..].iter_mut().for_each(|v| *v = 0.0));
         let (yarn_bins, yarn_halo_reach) = halo_reach(&yarn_halo[0]);
         yarn_halo
             .iter_mut()
@@ -179,7 +165,6 @@ impl PlyCoverage {
         PlyCoverage {
             span,
             ply,
-            halo,
             by_view,
             ply_visible_ao,
             ply_visible_depth,
@@ -188,7 +173,6 @@ impl PlyCoverage {
             yarn_visible_tilt,
             yarn_visible_depth,
             yarn_halo,
-            ply_halo_reach,
             yarn_halo_reach,
         }
     }
@@ -202,35 +186,23 @@ fn ao_weight(radial: f32) -> f32 {
 /// What one sweep across a ply gives, each from its center out.
 struct Profiles {
     coverage: [f32; PROFILE_BINS],
-    halo: [[f32; HALO_BINS]; HALO_LEVELS],
     by_view: [[f32; PROFILE_BINS]; VIEW_BINS],
     visible_ao: [f32; PROFILE_BINS],
     visible_depth: [f32; PROFILE_BINS],
     tilt: TiltSpread,
 }
 
-/// The covered fraction, and the front fiber's AO weight and height, across a ply; the covered
-/// fraction beyond it (the grid reaches HALO_SPAN·E; the other profiles are of the ply's own
+/// The covered fraction, and the front fiber's AO weight and height, across a ply (of its own
 /// width, E).
 fn profile(cloth: &Cloth, span: f32) -> Profiles {
     let t = &cloth.table;
     let c = &cloth.consts;
     let r = cloth.params.fiber_radius;
-    let inner = PROFILE_BINS * CELLS_PER_BIN;
-    let halo_cells = HALO_BINS * HALO_CELLS_PER_BIN;
-    let half_cells = inner + halo_cells;
+    let half_cells = PROFILE_BINS * CELLS_PER_BIN;
     let cells = 2 * half_cells;
     let e = span.max(1e-9);
-    let cell = e / inner as f32;
+    let cell = e / half_cells as f32;
     let mut sum = vec![0u32; cells];
-    // The real fibers drawn at each halo level, and per halo cell the covered count of each.
-    let real = crate::yarn_block::max_real_fibers_per_ply(t.ply_count, t.fibers_per_ply);
-    let drawn: Vec<u32> = (0..HALO_LEVELS)
-        .map(|l| (l as u32 * real) / (HALO_LEVELS as u32 - 1))
-        .collect();
-    let mut halo_sum = vec![[0u32; HALO_LEVELS]; cells];
-    // The highest fiber index covering each cell at one cross-section (−1: none).
-    let mut last = vec![-1i64; cells];
     let mut ao_sum = vec![0.0f64; cells];
     let mut depth_sum = vec![0.0f64; cells];
     // Per cell at one cross-section: the nearest fiber's height toward the camera (+y), its
@@ -253,7 +225,6 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
             front
                 .iter_mut()
                 .for_each(|f| *f = (f32::NEG_INFINITY, 0.0, [0.0; 3]));
-            last.iter_mut().for_each(|l| *l = -1);
             let center = ply_center_in_yarn(c, ply, z).truncate();
             // The ply's own frame: z along its center line, y toward the camera (+y) made
             // normal to it, x = y × z.
@@ -271,9 +242,6 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
                 let hi = ((q.x + r) / cell + half_cells as f32)
                     .ceil()
                     .min(cells as f32) as usize;
-                for l in last.iter_mut().take(hi).skip(lo) {
-                    *l = i64::from(j);
-                }
                 if lo >= hi || !front[lo..hi].iter().any(|fr| q.y > fr.0) {
                     continue;
                 }
@@ -285,11 +253,6 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
                     if q.y > fr.0 {
                         *fr = (q.y, radial, tangent);
                     }
-                }
-            }
-            for (k, &l) in last.iter().enumerate() {
-                for (level, &n) in drawn.iter().enumerate() {
-                    halo_sum[k][level] += u32::from(l >= i64::from(n));
                 }
             }
             // The view (+y) against the ply's radial direction; a ply on the yarn's axis has
@@ -312,11 +275,9 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
                     for b in bins.clone() {
                         view_sum[b][k] += 1;
                     }
-                    if (half_cells - inner..half_cells + inner).contains(&k) {
-                        ao_sum[k] += f64::from(ao_weight(radial));
-                        depth_sum[k] += f64::from((y / e).clamp(-1.0, 1.0));
-                        tangents.push(tangent);
-                    }
+                    ao_sum[k] += f64::from(ao_weight(radial));
+                    depth_sum[k] += f64::from((y / e).clamp(-1.0, 1.0));
+                    tangents.push(tangent);
                 }
             }
             layers += 1;
@@ -324,7 +285,6 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
     }
     let mut out = Profiles {
         coverage: [0.0; PROFILE_BINS],
-        halo: [[0.0; HALO_BINS]; HALO_LEVELS],
         by_view: [[0.0; PROFILE_BINS]; VIEW_BINS],
         visible_ao: [1.0; PROFILE_BINS],
         visible_depth: [0.0; PROFILE_BINS],
@@ -354,16 +314,6 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
         if total > 0 {
             out.visible_ao[b] = (weight / f64::from(total)) as f32;
             out.visible_depth[b] = (depth / f64::from(total)) as f32;
-        }
-    }
-    for (level, halo) in out.halo.iter_mut().enumerate() {
-        for (b, h) in halo.iter_mut().enumerate() {
-            let mut total = 0u32;
-            for i in 0..HALO_CELLS_PER_BIN {
-                let o = inner + b * HALO_CELLS_PER_BIN + i;
-                total += halo_sum[half_cells + o][level] + halo_sum[half_cells - 1 - o][level];
-            }
-            *h = total as f32 / (2 * HALO_CELLS_PER_BIN) as f32 / layers.max(1) as f32;
         }
     }
     out
@@ -615,18 +565,6 @@ mod tests {
             "{:?}",
             pr.yarn_halo
         );
-        // Beyond the ply only flyaways cover, sparsely, thinning out with the distance.
-        // The fibers not drawn cover less of it the more are drawn (outermost first).
-        println!("halo {:?}", pr.halo);
-        let h = pr.halo[0];
-        assert!(h[0] > 0.0 && h[0] < pr.ply[PROFILE_BINS - 1], "{h:?}");
-        assert!(h[HALO_BINS - 1] < h[0], "{h:?}");
-        for l in 1..HALO_LEVELS {
-            for b in 0..HALO_BINS {
-                assert!(pr.halo[l][b] <= pr.halo[l - 1][b], "{:?}", pr.halo);
-            }
-        }
-        assert!(pr.halo[HALO_LEVELS - 1][0] < 0.9 * h[0], "{:?}", pr.halo);
         // Thinner fibers cover less, everywhere and in total.
         let thin = PlyCoverage::new(&cloth(0.0003));
         let total = |p: &PlyCoverage| p.ply.iter().sum::<f32>();
@@ -644,14 +582,9 @@ mod tests {
     #[test]
     fn the_halo_is_drawn_out_to_where_it_holds_its_share_and_no_further() {
         let pr = PlyCoverage::new(&cloth(0.0012));
-        println!(
-            "reach: ply {} E, yarn {} E",
-            pr.ply_halo_reach, pr.yarn_halo_reach
-        );
-        for (profile, reach) in [
-            (&pr.halo[0], pr.ply_halo_reach),
-            (&pr.yarn_halo[0], pr.yarn_halo_reach),
-        ] {
+        println!("reach: {} E past the yarn", pr.yarn_halo_reach);
+        {
+            let (profile, reach) = (&pr.yarn_halo[0], pr.yarn_halo_reach);
             // Zero past the bins kept, and the reach ends at the center of the first left out.
             let bins = profile.iter().rposition(|v| *v > 0.0).unwrap() + 1;
             let expect = ((bins as f32 + 0.5) / HALO_BINS as f32).min(1.0) * (HALO_SPAN - 1.0);
@@ -661,7 +594,7 @@ mod tests {
             );
             assert!(reach > 0.0 && reach < HALO_SPAN - 1.0, "{reach}");
         }
-        for level in &pr.halo {
+        for level in &pr.yarn_halo {
             assert!(level[HALO_BINS - 1] == 0.0, "{level:?}");
         }
         // A light tail is left out; a heavy one is kept to the span's end.
@@ -681,9 +614,8 @@ mod tests {
         let pr = PlyCoverage::new(&cloth(0.0012));
         let mass = |l: &[f32; HALO_BINS]| l.iter().sum::<f32>();
         let yarn: Vec<f32> = pr.yarn_halo.iter().map(mass).collect();
-        let ply: Vec<f32> = pr.halo.iter().map(mass).collect();
-        println!("halo mass by level: yarn {yarn:?}, ply {ply:?}");
-        assert!(yarn[0] > 0.0 && ply[0] > 0.0);
+        println!("halo mass by level: {yarn:?}");
+        assert!(yarn[0] > 0.0);
         for w in yarn.windows(2) {
             assert!(w[1] <= w[0], "{yarn:?}");
         }

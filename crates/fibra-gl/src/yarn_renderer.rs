@@ -998,12 +998,11 @@ impl YarnRenderer {
         for (i, c) in cov.by_view.iter().flatten().enumerate() {
             self.set(&format!("ply_coverage_by_view[{i}]"), *c)?;
         }
-        // The ply's halo levels, then the whole yarn's (yarn_common.glsl YARN_HALO_ROW).
-        let halo = cov.halo.iter().chain(&cov.yarn_halo).flatten();
+        // The whole yarn's halo, level by level (yarn_common.glsl).
+        let halo = cov.yarn_halo.iter().flatten();
         for (i, c) in halo.enumerate() {
             self.set(&format!("halo_profiles[{i}]"), *c)?;
         }
-        self.set("ply_halo_reach", cov.ply_halo_reach)?;
         self.set("yarn_halo_reach", cov.yarn_halo_reach)?;
         for (i, a) in cov.ply_visible_ao.iter().enumerate() {
             self.set(&format!("ply_visible_ao[{i}]"), *a)?;

@@ -130,18 +130,14 @@ vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao) {
 // A core's covered fraction at texture coordinates uv (its λ², k): within the core's own
 // extent (|uv.y| ≤ v_span) the texture's fibrous silhouette at full detail (texture_alpha:
 // the texture's coverage there), blended as fibers drop out to what the ply's fibers cover
-// across it, seen at cos ψ; past the ply's edge, the halo of the flyaways of the fibers not
-// drawn (src/coverage.rs), the core's share 1 − λ² of it as of its coverage. x_ply: where uv
-// lies across the ply, in E.
+// across it, seen at cos ψ; nothing past it (the halo past the yarn is the halo pass's).
+// x_ply: where uv lies across the ply, in E.
 float core_alpha(vec2 uv, float core_lambda, float cos_psi, float texture_alpha, out float x_ply) {
     float k = core_lambda * core_lambda;
     float v_span = core_v_span(core_lambda);
     x_ply = abs(uv.y) / v_span * core_half_width_at(core_lambda) / yarn.ply_half_width;
     if (abs(uv.y) > v_span) {
-        // Between the core's own extent and the ply's edge the real fibers drawn are the
-        // outer ones (seed §16); beyond it, the flyaways of the fibers not drawn.
-        float drawn = lod_fiber_count(core_lambda) / max(float(yarn.real_fibers_per_ply), 1.0);
-        return x_ply < 1.0 ? 0.0 : (1.0 - k) * halo_at(x_ply, drawn);
+        return 0.0;
     }
     return mix(coverage_at(x_ply, cos_psi), step(0.5, texture_alpha), k);
 }
@@ -239,7 +235,7 @@ int some_samples(int mask, float share, float u, bool at_least_one) {
 float halo_alpha_at(float v) {
     float x = 1.0 + max(abs(v) - 1.0, 0.0) * yarn.yarn_half_width / yarn.ply_half_width;
     int i = min(int(gs.halo_level), HALO_LEVELS - 2);
-    float a = gs.halo_weight * mix(halo_level_at(YARN_HALO_ROW + i, x), halo_level_at(YARN_HALO_ROW + i + 1, x), gs.halo_level - float(i));
+    float a = gs.halo_weight * mix(halo_level_at(i, x), halo_level_at(i + 1, x), gs.halo_level - float(i));
     return sparse_alpha(vec2(gs.uv.x, v), x, a);
 }
 #endif

@@ -96,17 +96,14 @@ float profile_at(float p[16], float x, bool to_zero) {
     return mix(a, b, w);
 }
 
-// Covered fraction beyond the ply (src/coverage.rs `halo`): 8 bins from E out to
-// PLY_HALO_SPAN·E, the flyaways that stand out of it (Rust: coverage::HALO_SPAN), at 5
-// levels: of the fibers not drawn when 0, ¼, ½, ¾ or all of the real fibers are. The rows
-// from YARN_HALO_ROW on are the same beyond a whole yarn's radius R (src/coverage.rs
-// `yarn_halo`): 8 bins from R to R + (PLY_HALO_SPAN − 1)·E, at x = 1 + (distance − R)/E.
-const float PLY_HALO_SPAN = 2.0;
-const int YARN_HALO_ROW = HALO_LEVELS;
-uniform float halo_profiles[2 * HALO_LEVELS * 8];
-// How far past the ply's semi-axis, and past a whole yarn's radius, the ribbons reach for the
-// halo, in E (src/coverage.rs halo_reach: where the profiles, zero beyond, hold 95 % of it).
-uniform float ply_halo_reach;
+// Covered fraction beyond a whole yarn's radius R (src/coverage.rs `yarn_halo`), the
+// flyaways that stand out of it: 8 bins from R to R + (HALO_SPAN − 1)·E (Rust:
+// coverage::HALO_SPAN), at x = 1 + (distance − R)/E, at 5 levels: of the fibers not drawn
+// when 0, ¼, ½, ¾ or all of the real fibers are.
+const float HALO_SPAN = 2.0;
+uniform float halo_profiles[HALO_LEVELS * 8];
+// How far past a whole yarn's radius the halo pass reaches, in E (src/coverage.rs halo_reach:
+// where the profiles, zero beyond, hold 95 % of it).
 uniform float yarn_halo_reach;
 
 // The covered fraction across the ply by the view's angle ψ from the ply's radial direction
@@ -134,8 +131,9 @@ float coverage_at(float x, float cos_psi) {
     return mix(view_profile_at(j, x), view_profile_at(j + 1, x), v - float(j));
 }
 
+// The halo at level `level` (halo_profiles' row), x = ax ≥ 1, linear between bin centers.
 float halo_level_at(int level, float ax) {
-    float f = (ax - 1.0) / (PLY_HALO_SPAN - 1.0) * 8.0 - 0.5;
+    float f = (ax - 1.0) / (HALO_SPAN - 1.0) * 8.0 - 0.5;
     if (f >= 8.0) {
         return 0.0;
     }
@@ -146,16 +144,8 @@ float halo_level_at(int level, float ax) {
     return f < 0.0 ? a : mix(a, b, w);
 }
 
-// The halo at |x| ≥ 1 E from the ply's center where the share `drawn` of the real fibers is
-// drawn, linear between bin centers and between levels.
-float halo_at(float x, float drawn) {
-    float l = clamp(drawn, 0.0, 1.0) * 4.0;
-    int i = min(int(floor(l)), 3);
-    return mix(halo_level_at(i, abs(x)), halo_level_at(i + 1, abs(x)), l - float(i));
-}
-
 // The halo level (0 … HALO_LEVELS − 1, real) where the share of the real fibers drawn at λ
-// is: the row halo_at and the halo pass read.
+// is: the rows the halo pass reads between.
 float halo_level_of(float lambda) {
     float drawn = lod_fiber_count(lambda) / max(float(yarn.real_fibers_per_ply), 1.0);
     return clamp(drawn, 0.0, 1.0) * float(HALO_LEVELS - 1);
