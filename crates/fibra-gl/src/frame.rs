@@ -3,10 +3,10 @@
 //!
 //! How it works: [`render_frame`] makes a multisampled `SRGB8_ALPHA8` [`OffscreenTarget`],
 //! clears it to [`BACKGROUND`] (linear; GL encodes it to sRGB because `GL_FRAMEBUFFER_SRGB` is
-//! on), draws with [`YarnRenderer::draw`] inside a [`Queries`] pair (GPU time and
+//! on), draws with [`YarnRenderer::draw_measured`] inside a [`Queries`] pair (GPU time and
 //! `GL_PRIMITIVES_GENERATED`, which counts what the last geometry stage emits: two ribbon
-//! triangles per fiber segment drawn, none for culled, hidden or broken-off segments), resolves
-//! and reads RGBA8, top row first.
+//! triangles per fiber segment drawn, none for culled, hidden or broken-off segments, nor for
+//! the halo's strips), resolves and reads RGBA8, top row first.
 //! [`foreground_fraction`], [`mean_luminance`] and [`srgb8_from_linear`] help tests judge the
 //! image against the background and against a reference.
 

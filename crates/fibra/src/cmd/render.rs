@@ -119,7 +119,7 @@ pub struct ViewArgs {
     #[arg(long)]
     pub pbr: bool,
     /// No halo of flyaways past the cores and whole-yarn ribbons that stand for sub-pixel
-    /// fibers: faster (the program is built without it), but distant cloth covers 2-3 % fewer
+    /// fibers: faster (no halo pass is built or drawn), but distant cloth covers 2-4 % fewer
     /// pixels than its fibers.
     #[arg(long)]
     pub no_halo: bool,
