@@ -15,4 +15,5 @@
 #ifdef FIBRA_HALO_PASS
     float halo_weight; // the halo pass: its profile's weight and level (yarn.geom.glsl)
     float halo_level;
+    float halo_v;      // uv.y alone, not centroid: interpolated at each sample (yarn.frag.glsl)
 #endif

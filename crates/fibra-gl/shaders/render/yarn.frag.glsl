@@ -196,6 +196,7 @@ int all_samples() {
     return (1 << sample_count()) - 1;
 }
 
+#ifdef FIBRA_HALO_PASS
 // The samples of this pixel whose v lies within [−1, 1] (a widened whole-yarn ribbon's own
 // width), as a sample mask (v at each sample's own position, wherever the driver puts them),
 // and the mean v of the others.
@@ -204,7 +205,8 @@ int samples_within_yarn(out float v_out) {
     int mask = 0;
     float sum = 0.0;
     for (int i = 0; i < n; i++) {
-        float vs = interpolateAtSample(gs.uv, i).y;
+        // (One float, not uv's two: half llvmpipe's per-sample interpolation.)
+        float vs = interpolateAtSample(gs.halo_v, i);
         bool inside = abs(vs) <= 1.0;
         mask |= inside ? 1 << i : 0;
         sum += inside ? 0.0 : vs;
@@ -212,6 +214,7 @@ int samples_within_yarn(out float v_out) {
     v_out = sum / float(max(n - bitCount(mask), 1));
     return mask;
 }
+#endif
 
 // The first share · |mask| samples of mask, rounded up or down at random (u ∈ [0, 1): the
 // expected count is share · |mask|), at least one where share > 0 and at_least_one (a halo

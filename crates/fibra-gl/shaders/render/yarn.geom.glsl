@@ -56,6 +56,7 @@ void emit_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, fl
 #ifdef FIBRA_HALO_PASS
     gs.halo_weight = emit_halo_weight;
     gs.halo_level = emit_halo_level;
+    gs.halo_v = v;
 #endif
     gs.position = q;
     gs.tangent = te[i].tangent;
