@@ -276,21 +276,15 @@ impl From<Program> for YarnPrograms {
 }
 
 /// The yarn pass with `features` ([`yarn_program_with`]) and, with `features.halo`, the halo
-/// pass: the same stages built with `FIBRA_HALO_PASS`, which tessellate only the lines that
-/// carry a halo and draw only the strips past their edges (render/yarn.geom.glsl).
+/// pass: the same stages built with `FIBRA_HALO_PASS`, which draw the whole-yarn ribbons
+/// widened for their halo and the strips of halo past cores (render/yarn.tesc.glsl).
 pub fn yarn_programs(
     gl: &Arc<glow::Context>,
     features: YarnFeatures,
 ) -> Result<YarnPrograms, GlError> {
     let main = yarn_program_with(gl, None, features)?;
     let halo = if features.halo {
-        let stages = [
-            (Stage::Vertex, "render/yarn.vert.glsl"),
-            (Stage::TessControl, "render/yarn.tesc.glsl"),
-            (Stage::TessEvaluation, "render/yarn.tese.glsl"),
-            (Stage::Geometry, "render/yarn.geom.glsl"),
-            (Stage::Fragment, "render/yarn.frag.glsl"),
-        ];
+        let stages = yarn_stages(false);
         let defines = features.defines().flag("FIBRA_HALO_PASS");
         Some(Program::with_sources(
             gl,
@@ -312,16 +306,23 @@ pub fn yarn_program_with(
     capture: Option<&[&str]>,
     features: YarnFeatures,
 ) -> Result<Program, GlError> {
+    let stages = yarn_stages(capture.is_some());
+    Program::with_sources(gl, &yarn_sources(), &stages, &features.defines(), capture)
+}
+
+/// The yarn pass's stages: vertex and tessellation, and unless `capture_only` (a transform
+/// feedback capture) geometry and fragment.
+fn yarn_stages(capture_only: bool) -> Vec<(Stage, &'static str)> {
     let mut stages = vec![
         (Stage::Vertex, "render/yarn.vert.glsl"),
         (Stage::TessControl, "render/yarn.tesc.glsl"),
         (Stage::TessEvaluation, "render/yarn.tese.glsl"),
     ];
-    if capture.is_none() {
+    if !capture_only {
         stages.push((Stage::Geometry, "render/yarn.geom.glsl"));
         stages.push((Stage::Fragment, "render/yarn.frag.glsl"));
     }
-    Program::with_sources(gl, &yarn_sources(), &stages, &features.defines(), capture)
+    stages
 }
 
 /// The error for settings that ask for `--pbr` or an environment of a program built without
@@ -751,20 +752,15 @@ impl YarnRenderer {
         drawn?;
         if let Some(halo) = halo {
             halo.bind();
-            let mut queries = queries;
-            let mut drawn = Ok(());
-            for part in [1, 2] {
-                if part == 2 {
-                    if let Some(q) = queries.as_deref_mut() {
-                        q.stop_counting()?;
-                    }
+            let drawn = (|| {
+                self.set("halo_part", 1)?;
+                self.issue(s, light.is_some(), !env_views.is_empty())?;
+                if let Some(q) = queries {
+                    q.stop_counting()?;
                 }
-                self.set("halo_part", part)?;
-                drawn = self.issue(s, light.is_some(), !env_views.is_empty());
-                if drawn.is_err() {
-                    break;
-                }
-            }
+                self.set("halo_part", 2)?;
+                self.issue(s, light.is_some(), !env_views.is_empty())
+            })();
             self.program.bind();
             drawn?;
         }
