@@ -265,7 +265,16 @@ impl YarnFeatures {
 /// built with [`YarnFeatures::halo`].
 pub struct YarnPrograms {
     pub main: Program,
-    pub halo: Option<Program>,
+    pub halo: Option<HaloPrograms>,
+}
+
+/// The halo pass's two programs, one per draw (render/yarn.tesc.glsl): each is built with
+/// only its own part's code, since llvmpipe runs both sides of a branch (BENCHMARKS.md).
+pub struct HaloPrograms {
+    /// Part 1 (`FIBRA_HALO_RIBBONS`): the whole-yarn ribbons, widened for their halo.
+    pub ribbons: Program,
+    /// Part 2: the strips of halo past cores at λ < 1.
+    pub past_cores: Program,
 }
 
 impl From<Program> for YarnPrograms {
@@ -277,7 +286,8 @@ impl From<Program> for YarnPrograms {
 
 /// The yarn pass with `features` ([`yarn_program_with`]) and, with `features.halo`, the halo
 /// pass: the same stages built with `FIBRA_HALO_PASS`, which draw the whole-yarn ribbons
-/// widened for their halo and the strips of halo past cores (render/yarn.tesc.glsl).
+/// widened for their halo (with `FIBRA_HALO_RIBBONS`) and the strips of halo past cores
+/// ([`HaloPrograms`], render/yarn.tesc.glsl).
 pub fn yarn_programs(
     gl: &Arc<glow::Context>,
     features: YarnFeatures,
@@ -286,13 +296,12 @@ pub fn yarn_programs(
     let halo = if features.halo {
         let stages = yarn_stages(false);
         let defines = features.defines().flag("FIBRA_HALO_PASS");
-        Some(Program::with_sources(
-            gl,
-            &yarn_sources(),
-            &stages,
-            &defines,
-            None,
-        )?)
+        let build =
+            |d: &ShaderDefines| Program::with_sources(gl, &yarn_sources(), &stages, d, None);
+        Some(HaloPrograms {
+            ribbons: build(&defines.clone().flag("FIBRA_HALO_RIBBONS"))?,
+            past_cores: build(&defines.flag("FIBRA_HALO_PAST_CORES"))?,
+        })
     } else {
         None
     };
@@ -347,7 +356,7 @@ pub struct YarnRenderer {
     gl: Arc<glow::Context>,
     pub program: Program,
     /// The halo pass, drawn after `program` ([`yarn_programs`]).
-    halo_program: Option<Program>,
+    halo_programs: Option<HaloPrograms>,
     vao: glow::VertexArray,
     buffers: Vec<glow::Buffer>,
     textures: Vec<glow::Texture>,
@@ -444,7 +453,7 @@ impl YarnRenderer {
     ) -> Result<YarnRenderer, GlError> {
         let YarnPrograms {
             main: program,
-            halo: halo_program,
+            halo: halo_programs,
         } = programs.into();
         let data = YarnData::new(cloth);
         let block = YarnBlock::new(cloth);
@@ -561,14 +570,15 @@ impl YarnRenderer {
             )?;
             gl.bind_texture(glow::TEXTURE_2D, None);
             program.bind_uniform_block("YarnBlock", 0)?;
-            if let Some(h) = &halo_program {
-                h.bind_uniform_block("YarnBlock", 0)?;
+            if let Some(h) = &halo_programs {
+                h.ribbons.bind_uniform_block("YarnBlock", 0)?;
+                h.past_cores.bind_uniform_block("YarnBlock", 0)?;
             }
             let gpu_bytes = gpu_bytes(&data, core.width, core.height, curves);
             let r = YarnRenderer {
                 gl: gl.clone(),
                 program,
-                halo_program,
+                halo_programs,
                 vao,
                 buffers: vec![vbo, ebo, ubo],
                 textures: vec![fiber_tex, period_tex, core_nd, core_dr, colors_tex],
@@ -674,7 +684,8 @@ impl YarnRenderer {
 
     /// The programs this renderer draws with: the main one, then the halo pass's.
     fn programs(&self) -> impl Iterator<Item = &Program> {
-        std::iter::once(&self.program).chain(&self.halo_program)
+        let halo = self.halo_programs.iter();
+        std::iter::once(&self.program).chain(halo.flat_map(|h| [&h.ribbons, &h.past_cores]))
     }
 
     /// Set a uniform of every program that uses it.
@@ -744,21 +755,20 @@ impl YarnRenderer {
         // not draw. Its first part draws the whole-yarn ribbons, widened for their halo, which
         // the main pass then leaves out; its second the strips of halo past cores, which are no
         // fiber segments (not counted).
-        let halo = self.halo_program.as_ref().filter(|_| s.lod);
+        let halo = self.halo_programs.as_ref().filter(|_| s.lod);
         self.set("yarn_level_in_halo_pass", halo.is_some() as i32)?;
         self.program.bind();
         let drawn = self.issue(s, light.is_some(), !env_views.is_empty());
         self.set("yarn_level_in_halo_pass", 0)?;
         drawn?;
         if let Some(halo) = halo {
-            halo.bind();
             let drawn = (|| {
-                self.set("halo_part", 1)?;
+                halo.ribbons.bind();
                 self.issue(s, light.is_some(), !env_views.is_empty())?;
                 if let Some(q) = queries {
                     q.stop_counting()?;
                 }
-                self.set("halo_part", 2)?;
+                halo.past_cores.bind();
                 self.issue(s, light.is_some(), !env_views.is_empty())
             })();
             self.program.bind();

@@ -16,4 +16,5 @@
     float halo_weight; // the halo pass: its profile's weight and level (yarn.geom.glsl)
     float halo_level;
     float halo_v;      // uv.y alone, not centroid: interpolated at each sample (yarn.frag.glsl)
+    vec3 halo_color;   // the strips past cores: lit per vertex (yarn.geom.glsl)
 #endif

@@ -10,7 +10,8 @@
 // drawn sparsely by the fragment stage. A whole-yarn ribbon (kind 4) is widened by that reach
 // (no triangle more: llvmpipe's cost is mostly per triangle). Past cores (kind 5, drawn by the
 // main pass) the halo is two strips of its own from the yarn's radius out, whose inner edge
-// MSAA resolves as any triangle edge. The main pass runs none of the halo's work.
+// MSAA resolves as any triangle edge, lit here per vertex as a whole-yarn ribbon's edge
+// (yarn_shading.glsl). The main pass runs none of the halo's work.
 #include "render/yarn_common.glsl"
 #include "yarn/flyaway.glsl"
 layout(lines) in;
@@ -27,6 +28,10 @@ in TeOut {
 out GsOut {
 #include "render/gs_out.glsl"
 } gs;
+
+#ifdef FIBRA_HALO_PAST_CORES
+#include "render/yarn_shading.glsl"
+#endif
 
 uniform bool show_core;
 uniform bool show_regular;
@@ -52,7 +57,8 @@ float emit_halo_weight = 1.0;
 float emit_halo_level = 0.0;
 #endif
 
-void emit_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, float core_lambda) {
+// The outputs of a vertex of end i at q (side: its ribbon's side, v: where it lies across).
+void set_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, float core_lambda) {
 #ifdef FIBRA_HALO_PASS
     gs.halo_weight = emit_halo_weight;
     gs.halo_level = emit_halo_level;
@@ -72,8 +78,25 @@ void emit_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, fl
     gs.lambda = lambda;
     gs.core_lambda = core_lambda;
     gl_Position = clip_from_world * vec4(q, 1.0);
+}
+
+void emit_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, float core_lambda) {
+    set_vertex(i, q, side, v, kind, lambda, core_lambda);
     EmitVertex();
 }
+
+#ifdef FIBRA_HALO_PAST_CORES
+// The colour of the vertex set last: a whole-yarn ribbon's edge there, lit as the fragment
+// stage lights one (yarn_shading.glsl). A strip is a pixel or less across and its pixels
+// each show a flyaway or nothing: lit per fragment it cost a fifth of the trellis's distant
+// frame on llvmpipe (BENCHMARKS.md).
+vec3 halo_vertex_color() {
+    vec3 V, T, S, W;
+    ribbon_frame(V, T, S, W);
+    vec3 N = ribbon_normal(S, W, clamp(gs.uv.y, -1.0, 1.0));
+    return yarn_color(V, T, S, W, N, T, gs.offset, gs.radial, -1.0, 1.0, 0.0);
+}
+#endif
 
 void main() {
     // Hair periods end in a free tip: no segment joins them to the next period.
@@ -88,7 +111,7 @@ void main() {
     float lambda = te[0].lambda;
 #ifdef FIBRA_HALO_PASS
     // Past cores, each end's own λ: a segment whose ends both draw every fiber has no halo.
-    bool band = kind > 4.5;
+    bool band = HALO_PART == 2;
     float halo_lambda[2];
     for (int i = 0; i < 2; i++) {
         halo_lambda[i] = band ? lod_lambda_at(length(camera_position - te[i].position)) : lambda;
@@ -98,10 +121,10 @@ void main() {
     }
 #endif
     float half_yarn;
-    if (kind > 3.5) {
+    if (kind_is_whole_yarn(kind)) {
         // Yarn-level LOD: the whole yarn as one ribbon.
         half_yarn = yarn.yarn_half_width;
-    } else if (kind < 0.5) {
+    } else if (kind_is_core(kind)) {
         // Core: from the inner fibers' extent at full detail to the whole ply at λ = 0 (seed
         // §16), by the λ of each end (below), so that neighbouring patches meet.
         half_yarn = core_half_width_at(lambda);
@@ -121,14 +144,14 @@ void main() {
         float dist = length(camera_position - p);
         float min_half = 0.5 * min_width_px * dist / pixels_per_unit_at_1;
         // A core's λ at this end (1 with LOD off; the exact pass draws no cores).
-        core_lambdas[i] = kind < 0.5 ? lod_lambda_at(dist) : lambda;
+        core_lambdas[i] = kind_is_core(kind) ? lod_lambda_at(dist) : lambda;
         v_spans[i] = 1.0;
-        if (kind < 0.5) {
+        if (kind_is_core(kind)) {
             half_yarn = core_half_width_at(core_lambdas[i]);
             v_spans[i] = core_v_span(core_lambdas[i]);
         }
-        float half_w = max(half_yarn * yarn.yarn_scale, (kind < 0.5 || kind > 3.5) ? 0.0 : min_half);
-        if (kind > 0.5 && kind < 3.5) {
+        float half_w = max(half_yarn * yarn.yarn_scale, (kind_is_core(kind) || kind_is_whole_yarn(kind)) ? 0.0 : min_half);
+        if (!kind_is_core(kind) && !kind_is_whole_yarn(kind)) {
             // The fiber fading in or out with λ: a narrower ribbon covers less of its pixels.
             half_w *= fiber_fade(lambda, te[0].fiber);
         }
@@ -157,6 +180,7 @@ void main() {
         EndPrimitive();
         return;
     }
+#ifdef FIBRA_HALO_PAST_CORES
     // Past cores, the whole yarn's halo of the fibers they do not draw: its level at the share
     // drawn, weighed by 1 − λ² as core_alpha weighs the ply's (yarn.frag.glsl).
     for (int s = -1; s <= 1; s += 2) {
@@ -164,12 +188,18 @@ void main() {
             float h = half_ws[i];
             emit_halo_weight = HALO_PAST_CORES * (1.0 - halo_lambda[i] * halo_lambda[i]);
             emit_halo_level = halo_level_of(halo_lambda[i]);
-            for (int k = 0; k < 2; k++) {
-                float reach = k == 0 ? h : h + reach_world;
-                emit_vertex(i, te[i].position + float(s) * reach * sides[i], sides[i], float(s) * reach / max(h, 1e-12), kind, lambda, halo_lambda[i]);
-            }
+            // The inner vertex (at the yarn's radius) and the outer, lit alike.
+            set_vertex(i, te[i].position + float(s) * h * sides[i], sides[i], float(s), kind, lambda, halo_lambda[i]);
+            vec3 color = halo_vertex_color();
+            gs.halo_color = color;
+            EmitVertex();
+            float outer = h + reach_world;
+            set_vertex(i, te[i].position + float(s) * outer * sides[i], sides[i], float(s) * outer / max(h, 1e-12), kind, lambda, halo_lambda[i]);
+            gs.halo_color = color;
+            EmitVertex();
         }
         EndPrimitive();
     }
+#endif
 #endif
 }

@@ -22,7 +22,6 @@ uniform int forced_segments;     // > 0: fixed segments per isoline (tests)
 uniform float z_step;            // finest sample spacing along the yarn, yarn units
 
 #ifdef FIBRA_HALO_PASS
-uniform int halo_part;           // 1: whole-yarn ribbons; 2: the halo past cores
 // The halo pass's segments past cores, in segment_px (main).
 const float HALO_SEGMENT_SCALE = 4.0;
 #else
@@ -62,14 +61,15 @@ void main() {
     int finest = max(1, int(ceil(len_yarn / z_step)));
     int segments = forced_segments > 0 ? forced_segments : clamp(int(ceil(len_px / segment_px)), 1, min(finest, MAX_SEGMENTS));
 #ifdef FIBRA_HALO_PASS
-    // The halo pass (yarn.geom.glsl, BENCHMARKS.md), in two draws. Part 1: the whole-yarn
-    // ribbons, widened for their halo (the main pass leaves them to it). Part 2: the yarn's
+    // The halo pass (yarn.geom.glsl, BENCHMARKS.md), in two draws of a program each (HALO_PART).
+    // Part 1: the whole-yarn ribbons, widened for their halo (the main pass leaves them to
+    // it). Part 2: the yarn's
     // center where its cores stand for fibers they do not draw (λ < 1 at the patch's farthest
     // point; the geometry stage weighs each segment's ends), for the strips of halo past its
     // radius, in segments HALO_SEGMENT_SCALE times longer than the fibers': their inner edge is
     // the yarn's ragged outline, not an edge of theirs, and llvmpipe's cost is mostly per
     // triangle.
-    if (halo_part == 1) {
+    if (HALO_PART == 1) {
         isolines = yarn_level ? 1 : 0;
     } else {
         isolines = !yarn_level && yarn_halo_reach > 0.0 && lod_lambda_at(dist + radius) < 1.0 ? 1 : 0;
@@ -78,7 +78,7 @@ void main() {
         }
     }
     n = 0;
-    float yarn_line = halo_part == 1 ? 1.0 : 2.0;
+    float yarn_line = HALO_PART == 1 ? 1.0 : 2.0;
 #else
     // With a halo pass the whole-yarn ribbons are its own (part 1).
     isolines = yarn_level && yarn_level_in_halo_pass ? 0 : isolines;

@@ -26,7 +26,7 @@ void main() {
     // The halo pass: the yarn center only (yarn.tesc.glsl), a whole-yarn ribbon (kind 4) or
     // the line of the halo past cores (kind 5).
     YarnVertex v = eval_yarn_center(cp, tc_normal_curve[1].xyz, tc_normal_curve[2].xyz, speeds, gl_TessCoord.x);
-    v.kind = tc_yarn_level > 1.5 ? 5.0 : 4.0;
+    v.kind = HALO_PART == 2 ? 5.0 : 4.0;
 #else
     YarnVertex v = eval_yarn_vertex(cp, tc_normal_curve[1].xyz, tc_normal_curve[2].xyz, speeds, gl_TessCoord.x, ply, fiber);
     if (tc_yarn_level > 0.5) {

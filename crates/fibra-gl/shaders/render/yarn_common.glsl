@@ -2,6 +2,34 @@
 #include "generated/yarn_block.glsl"
 #include "render/view.glsl"
 
+// The halo pass's program (FIBRA_HALO_PASS) draws whole-yarn ribbons (kind 4) and the strips
+// of halo past cores (kind 5) and nothing else: its stages leave out the cores' and the real
+// fibers' code at compile time, since llvmpipe runs both sides of a branch (BENCHMARKS.md:
+// the cores' two texture reads ran in every halo fragment), nor its two parts each other's.
+#ifdef FIBRA_HALO_PASS
+const bool HALO_PASS = true;
+// The halo pass is two programs, one per draw: part 1 (FIBRA_HALO_RIBBONS) the whole-yarn
+// ribbons widened for their halo, part 2 (FIBRA_HALO_PAST_CORES) the strips of halo past
+// cores (yarn.tesc.glsl).
+#ifdef FIBRA_HALO_RIBBONS
+const int HALO_PART = 1;
+#else
+const int HALO_PART = 2;
+#endif
+#else
+const bool HALO_PASS = false;
+#endif
+
+// Whether a primitive of kind `kind` is a core, or a whole-yarn ribbon (kind 4, or the halo
+// pass's strips, kind 5, shaded as one).
+bool kind_is_core(float kind) {
+    return !HALO_PASS && kind < 0.5;
+}
+
+bool kind_is_whole_yarn(float kind) {
+    return HALO_PASS || kind > 3.5;
+}
+
 uniform int fibers_limit; // real fibers per ply at most (≤ yarn.real_fibers_per_ply)
 uniform bool lod_enabled;
 uniform float lod_width_px; // ω_LoD
