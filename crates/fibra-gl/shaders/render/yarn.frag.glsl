@@ -30,6 +30,7 @@ layout(location = 0) out vec4 frag_color;
 
 uniform sampler2D core_normal_depth;   // rg normal.xy, b depth, a coverage
 uniform sampler2D core_direction_radial; // rg direction (across, along), b radial, a coverage
+uniform bool depth_only;             // the shadow-map pass: coverage only
 
 // A core's covered fraction at texture coordinates uv (its λ², k): within the core's own
 // extent (|uv.y| ≤ v_span) the texture's fibrous silhouette at full detail (texture_alpha:

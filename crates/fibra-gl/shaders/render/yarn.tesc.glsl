@@ -13,7 +13,7 @@ out vec4 tc_normal_curve[];
 out vec2 tc_speeds[];
 patch out float tc_lambda;
 patch out float tc_fibers_per_ply;
-patch out float tc_yarn_level; // 1: the whole yarn as one ribbon (below yarn_lod_px); 2: the halo past cores
+patch out float tc_yarn_level; // 1: the line is the yarn's center (a whole-yarn ribbon below yarn_lod_px, or the halo pass)
 
 uniform bool cull_enabled;
 uniform float yarn_lod_px;       // a yarn narrower than this is one ribbon (0: never)
@@ -61,14 +61,13 @@ void main() {
     int finest = max(1, int(ceil(len_yarn / z_step)));
     int segments = forced_segments > 0 ? forced_segments : clamp(int(ceil(len_px / segment_px)), 1, min(finest, MAX_SEGMENTS));
 #ifdef FIBRA_HALO_PASS
-    // The halo pass (yarn.geom.glsl, BENCHMARKS.md), in two draws of a program each (HALO_PART).
-    // Part 1: the whole-yarn ribbons, widened for their halo (the main pass leaves them to
-    // it). Part 2: the yarn's
-    // center where its cores stand for fibers they do not draw (λ < 1 at the patch's farthest
-    // point; the geometry stage weighs each segment's ends), for the strips of halo past its
-    // radius, in segments HALO_SEGMENT_SCALE times longer than the fibers': their inner edge is
-    // the yarn's ragged outline, not an edge of theirs, and llvmpipe's cost is mostly per
-    // triangle.
+    // The halo pass (yarn.geom.glsl, BENCHMARKS.md), in two draws of a program each
+    // (HALO_PART). Part 1: the whole-yarn ribbons, widened for their halo (the main pass leaves
+    // them to it). Part 2: the yarn's center where its cores stand for fibers they do not draw
+    // (λ < 1 at the patch's farthest point; the geometry stage weighs each segment's ends), for
+    // the strips of halo past its radius, in segments HALO_SEGMENT_SCALE times longer than the
+    // fibers': their inner edge is the yarn's ragged outline, not an edge of theirs, and
+    // llvmpipe's cost is mostly per triangle. Either way the line is the yarn's center.
     if (HALO_PART == 1) {
         isolines = yarn_level ? 1 : 0;
     } else {
@@ -78,7 +77,7 @@ void main() {
         }
     }
     n = 0;
-    float yarn_line = HALO_PART == 1 ? 1.0 : 2.0;
+    float yarn_line = 1.0;
 #else
     // With a halo pass the whole-yarn ribbons are its own (part 1).
     isolines = yarn_level && yarn_level_in_halo_pass ? 0 : isolines;

@@ -27,7 +27,6 @@ uniform bool use_pbr;
 const bool use_pbr = false;
 #endif
 uniform float pbr_multiple_env;       // the between-fiber albedo × the yarn colour under an environment
-uniform bool depth_only;             // the shadow-map pass: coverage only
 uniform int color_mode;                // 0 yarn colour, 1 by fiber type, 2 by ply, 3 by LOD
 uniform float diffuse_on;              // light components (1 on, 0 off)
 uniform float specular_on;
