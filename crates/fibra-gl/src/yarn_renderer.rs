@@ -674,12 +674,16 @@ impl YarnRenderer {
     pub fn vertices_per_patch_max(&self, s: &RenderSettings) -> u32 {
         let n = max_real_fibers_per_ply(self.block.ply_count, self.block.fibers_per_ply)
             .min(s.fibers_limit);
-        let segs = if s.forced_segments > 0 {
+        isoline_vertices(self.block.ply_count * (1 + n), self.segments_max(s))
+    }
+
+    /// Most segments one isoline can have with these settings.
+    fn segments_max(&self, s: &RenderSettings) -> u32 {
+        if s.forced_segments > 0 {
             s.forced_segments
         } else {
             MAX_SEGMENTS
-        };
-        isoline_vertices(self.block.ply_count * (1 + n), segs)
+        }
     }
 
     /// The programs this renderer draws with: the main one, then the halo pass's.
@@ -757,19 +761,20 @@ impl YarnRenderer {
         // fiber segments (not counted).
         let halo = self.halo_programs.as_ref().filter(|_| s.lod);
         self.set("yarn_level_in_halo_pass", halo.is_some() as i32)?;
+        let maps = (light.is_some(), !env_views.is_empty());
         self.program.bind();
-        let drawn = self.issue(s, light.is_some(), !env_views.is_empty());
+        let drawn = self.issue(s, maps, Draw::Fibers);
         self.set("yarn_level_in_halo_pass", 0)?;
         drawn?;
         if let Some(halo) = halo {
             let drawn = (|| {
                 halo.ribbons.bind();
-                self.issue(s, light.is_some(), !env_views.is_empty())?;
+                self.issue(s, maps, Draw::HaloRibbons)?;
                 if let Some(q) = queries {
                     q.stop_counting()?;
                 }
                 halo.past_cores.bind();
-                self.issue(s, light.is_some(), !env_views.is_empty())
+                self.issue(s, maps, Draw::HaloStrips)
             })();
             self.program.bind();
             drawn?;
@@ -852,7 +857,7 @@ impl YarnRenderer {
     ) -> Result<(), GlError> {
         self.set_uniforms(&ViewUniforms::of_camera(camera, width, height), s)?;
         self.set_shadow_uniforms(None, s)?;
-        self.issue(s, false, false)
+        self.issue(s, (false, false), Draw::Fibers)
     }
 
     /// Render the light's view, depth only, into the shadow map (created on first use).
@@ -937,7 +942,7 @@ impl YarnRenderer {
         self.set("env_light_count", 0)?;
         self.set("depth_only", 1)?;
         self.program.bind();
-        let drawn = self.issue(&occluders, false, false);
+        let drawn = self.issue(&occluders, (false, false), Draw::Fibers);
         self.set("depth_only", 0)?;
         restore();
         drawn?;
@@ -1038,12 +1043,19 @@ impl YarnRenderer {
         Ok(())
     }
 
+    /// Draw every patch with the bound program (`what` it draws), in chunks within the vertex
+    /// bound of the isolines it tessellates per patch; `(with_shadow_map, with_env_maps)`:
+    /// which maps to bind.
     fn issue(
         &self,
         s: &RenderSettings,
-        with_shadow_map: bool,
-        with_env_maps: bool,
+        (with_shadow_map, with_env_maps): (bool, bool),
+        what: Draw,
     ) -> Result<(), GlError> {
+        let per_patch = match what {
+            Draw::Fibers => self.vertices_per_patch_max(s),
+            Draw::HaloRibbons | Draw::HaloStrips => isoline_vertices(1, self.segments_max(s)),
+        };
         let gl = &*self.gl;
         let per_draw = s.max_patches_per_draw.unwrap_or(u32::MAX);
         // SAFETY: binds and draws with objects owned by self on the current context; the
@@ -1081,7 +1093,31 @@ impl YarnRenderer {
             // blends, whatever a caller left on (the viewer's egui pass does).
             gl.enable(glow::SAMPLE_ALPHA_TO_COVERAGE);
             gl.disable(glow::BLEND);
-            for (first, count) in draw_chunks(0, self.patch_count, self.vertices_per_patch_max(s)) {
+            // The strips past cores are rasterized at the pixel's center, and their fragments'
+            // alpha blends over every sample of the pixel: the same light as alpha-to-coverage
+            // over the same share of its samples, without llvmpipe's per-sample rasterization
+            // of a pixel-thin triangle (a third of the distant glove's frame was that:
+            // BENCHMARKS.md). They write no depth.
+            let blend_func = [
+                glow::BLEND_SRC_RGB,
+                glow::BLEND_DST_RGB,
+                glow::BLEND_SRC_ALPHA,
+                glow::BLEND_DST_ALPHA,
+            ]
+            .map(|e| gl.get_parameter_i32(e) as u32);
+            if what == Draw::HaloStrips {
+                gl.disable(glow::SAMPLE_ALPHA_TO_COVERAGE);
+                gl.disable(glow::MULTISAMPLE);
+                gl.enable(glow::BLEND);
+                gl.blend_func_separate(
+                    glow::SRC_ALPHA,
+                    glow::ONE_MINUS_SRC_ALPHA,
+                    glow::ZERO,
+                    glow::ONE,
+                );
+                gl.depth_mask(false);
+            }
+            for (first, count) in draw_chunks(0, self.patch_count, per_patch) {
                 let mut at = first;
                 while at < first + count {
                     let n = per_draw.min(first + count - at);
@@ -1095,6 +1131,13 @@ impl YarnRenderer {
                 }
             }
             gl.disable(glow::SAMPLE_ALPHA_TO_COVERAGE);
+            if what == Draw::HaloStrips {
+                gl.enable(glow::MULTISAMPLE);
+                gl.disable(glow::BLEND);
+                let [a, b, c, d] = blend_func;
+                gl.blend_func_separate(a, b, c, d);
+                gl.depth_mask(true);
+            }
             gl.bind_vertex_array(None);
             gl.active_texture(glow::TEXTURE0);
         }
@@ -1104,6 +1147,17 @@ impl YarnRenderer {
     fn z_step(&self) -> f32 {
         fibra_model::presets::DEFAULT_Z_STEP
     }
+}
+
+/// What a draw of the yarn pass draws: the main pass's fibers and cores (or one whole-yarn
+/// ribbon per patch), or one of the halo pass's two parts, one line per patch along the yarn's
+/// center (their draws hold that many times more patches), the second blended
+/// ([`YarnRenderer::issue`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Draw {
+    Fibers,
+    HaloRibbons,
+    HaloStrips,
 }
 
 impl Drop for YarnRenderer {

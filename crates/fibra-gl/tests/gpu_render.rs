@@ -211,9 +211,9 @@ fn the_halo_pass_covers_more_of_distant_cloth_but_draws_no_fiber_segment() {
 /// The yarn pass is opaque wherever it draws, and a blend a caller left on changes nothing:
 /// the alpha its fragments write is coverage (alpha-to-coverage), which llvmpipe's
 /// SAMPLE_ALPHA_TO_ONE stops turning to 1 once the fragment stage writes gl_SampleMask, as the
-/// halo does.
-/// Before the fix 63 % of a default frame's pixels were partly transparent, and the viewer
-/// (egui leaves blending on) drew the cloth 3 % darker than `fibra render`.
+/// halo does. Before the fix 63 % of a default frame's pixels were partly transparent, and the
+/// viewer (egui leaves blending on) drew the cloth 3 % darker than `fibra render`. The halo's
+/// strips, which blend, give the caller's blend function, multisampling and depth writes back.
 #[test]
 fn the_yarn_pass_is_opaque_and_ignores_a_blend_left_on() {
     use glow::HasContext;
@@ -238,7 +238,36 @@ fn the_yarn_pass_is_opaque_and_ignores_a_blend_left_on() {
         gl.blend_func(glow::SRC_ALPHA, glow::ONE_MINUS_SRC_ALPHA);
     }
     let (blended, _, _) = render(&r, &cam, &s, size);
+    // The halo's strips past cores blend with their own function, single-sampled and writing
+    // no depth (YarnRenderer::issue): the caller's state comes back but for the blend's switch.
+    // SAFETY: queries of the current context's state.
+    let (func, multisample, depth_writes) = unsafe {
+        (
+            [
+                glow::BLEND_SRC_RGB,
+                glow::BLEND_DST_RGB,
+                glow::BLEND_SRC_ALPHA,
+                glow::BLEND_DST_ALPHA,
+            ]
+            .map(|e| gl.get_parameter_i32(e) as u32),
+            gl.is_enabled(glow::MULTISAMPLE),
+            gl.get_parameter_i32(glow::DEPTH_WRITEMASK) != 0,
+        )
+    };
     unsafe { gl.disable(glow::BLEND) };
+    assert_eq!(
+        func,
+        [
+            glow::SRC_ALPHA,
+            glow::ONE_MINUS_SRC_ALPHA,
+            glow::SRC_ALPHA,
+            glow::ONE_MINUS_SRC_ALPHA
+        ]
+    );
+    assert!(
+        multisample && depth_writes,
+        "multisample {multisample}, depth writes {depth_writes}"
+    );
     let alpha_min = plain.chunks_exact(4).map(|p| p[3]).min().unwrap();
     assert_eq!(alpha_min, 255, "a partly transparent pixel");
     assert!(coverage(&plain) > 0.05, "the swatch is drawn");

@@ -11,12 +11,14 @@
 // vertex by the geometry stage: llvmpipe's cost there is per fragment). On a widened ribbon
 // v at each sample says which samples lie within the radius (interpolateAtSample): a pixel
 // astride it covers the ribbon's share of those and the halo's of the others (gl_SampleMask,
-// some_samples). A pixel astride a strip's inner edge covers the halo's share of the samples
-// the strip covers (gl_SampleMaskIn); the main pass's fibers cover the others. The main pass
-// runs none of this, and the halo pass none of the cores' and fibers' code (its two parts are
-// programs of their own, FIBRA_HALO_RIBBONS and FIBRA_HALO_PAST_CORES): llvmpipe runs every
-// instruction of a shader for every fragment, whatever its branches say (the halo's work in
-// the main pass cost +45 % of a distant frame, BENCHMARKS.md).
+// some_samples). The strips are rasterized at pixel centers and blended over each pixel's
+// samples: a pixel shows the halo of the share of it the halo overlaps (strip_halo_alpha;
+// per-sample rasterization of pixel-thin triangles was most of the strips' cost on llvmpipe,
+// BENCHMARKS.md). The main pass runs none of this, and the halo pass none of the cores' and
+// fibers' code (its two parts are programs of their own, FIBRA_HALO_RIBBONS and
+// FIBRA_HALO_PAST_CORES): llvmpipe runs every instruction of a shader for every fragment,
+// whatever its branches say (the halo's work in the main pass cost +45 % of a distant frame,
+// BENCHMARKS.md).
 #include "render/yarn_common.glsl"
 #include "yarn/noise.glsl"
 
@@ -137,19 +139,41 @@ int some_samples(int mask, float share, float u, bool at_least_one) {
 
 #ifdef FIBRA_HALO_PASS
 // The halo's α/P at v past a yarn's radius where the pixel shows a flyaway, else 0
-// (sparse_alpha): the whole yarn's halo at x = 1 + (distance − R)/E (v is in yarn radii R,
-// held at the radius for the center of a pixel astride it), past cores (kind 5) of the fibers
-// not drawn there (yarn.geom.glsl).
-float halo_alpha_at(float v) {
+// (sparse_alpha), of a share of the pixel: the whole yarn's halo at x = 1 + (distance − R)/E
+// (v is in yarn radii R, held at the radius for the center of a pixel astride it), past cores
+// (kind 5) of the fibers not drawn there (yarn.geom.glsl).
+float halo_alpha_at(float v, float share) {
     float x = 1.0 + max(abs(v) - 1.0, 0.0) * yarn.yarn_half_width / yarn.ply_half_width;
     int i = min(int(gs.halo_level), HALO_LEVELS - 2);
     float a = gs.halo_weight * mix(halo_level_at(i, x), halo_level_at(i + 1, x), gs.halo_level - float(i));
-    return sparse_alpha(vec2(gs.uv.x, v), x, a);
+    return sparse_alpha(vec2(gs.uv.x, v), x, a * share);
+}
+#endif
+
+#ifdef FIBRA_HALO_PAST_CORES
+// A strip past cores is rasterized at pixel centers and blended over the pixel's samples
+// (YarnRenderer::issue), drawn about a pixel past the halo (yarn.geom.glsl): a pixel shows
+// the halo of the share of it that lies within [R, R + reach] across (its
+// footprint in v, |∂v/∂x| + |∂v/∂y| wide), at the middle of that share: the fibers of that
+// share cross it (sparse_alpha), the light of the share when they do.
+float strip_halo_alpha() {
+    float v = abs(gs.halo_v);
+    float half_footprint = 0.5 * (abs(dFdx(gs.halo_v)) + abs(dFdy(gs.halo_v)));
+    float v_reach = 1.0 + yarn_halo_reach * yarn.ply_half_width / yarn.yarn_half_width;
+    float lo = max(v - half_footprint, 1.0);
+    float hi = min(v + half_footprint, v_reach);
+    if (hi <= lo) {
+        return 0.0;
+    }
+    float share = (hi - lo) / max(2.0 * half_footprint, 1e-6);
+    return halo_alpha_at(sign(gs.halo_v) * 0.5 * (lo + hi), share);
 }
 #endif
 
 void main() {
+#ifndef FIBRA_HALO_PAST_CORES
     gl_SampleMask[0] = -1;
+#endif
     if (depth_only && gs.kind > 0.5) {
         frag_color = vec4(0.0, 0.0, 0.0, 1.0);
         return;
@@ -158,17 +182,22 @@ void main() {
     // α/P (below), −1 in the main pass.
     float x_ply = 0.0;
     float halo_alpha = -1.0;
-#ifdef FIBRA_HALO_PASS
+#ifdef FIBRA_HALO_PAST_CORES
+    // Whether a pixel of the halo shows a flyaway is decided before anything is shaded, since
+    // most show none; on a strip, of the share of the pixel it covers (strip_halo_alpha).
+    halo_alpha = strip_halo_alpha();
+    if (halo_alpha < 0.0625) {
+        discard;
+    }
+#elif defined(FIBRA_HALO_PASS)
     // Whether a pixel of the halo shows a flyaway is decided before anything is shaded, since
     // most show none. A widened ribbon's samples within the yarn's radius (inside) are the
-    // ribbon's: a pixel with some of them is the ribbon's, or astride its edge; a strip's
-    // pixels are all past it.
-    bool band = HALO_PART == 2;
+    // ribbon's: a pixel with some of them is the ribbon's, or astride its edge.
     float v_out = 0.0;
-    int inside = band ? 0 : samples_within_yarn(v_out);
+    int inside = samples_within_yarn(v_out);
     bool astride = inside != 0 && inside != all_samples();
     // The halo at the pixel's center, or for a pixel astride, at its samples' past the edge.
-    float halo_out = halo_alpha_at(inside == 0 ? gs.uv.y : v_out);
+    float halo_out = halo_alpha_at(inside == 0 ? gs.uv.y : v_out, 1.0);
     if (inside == 0) {
         halo_alpha = halo_out;
         if (halo_alpha < 0.0625) {
@@ -246,22 +275,18 @@ void main() {
     }
     vec3 color = yarn_color(V, T, S, W, N, T_shade, q, radial, ao_w, k, x_ply);
 #endif
-#ifdef FIBRA_HALO_PASS
+#ifdef FIBRA_HALO_RIBBONS
     // Alpha-to-coverage would pick the samples of a pixel whatever its triangle covers, and
     // round a small share down to none of them: a pixel astride a widened ribbon's edge covers
-    // the ribbon's share of the samples within it and the halo's of the others, one astride a
-    // strip's inner edge the halo's share of those the strip covers; then alpha-to-coverage
-    // keeps every sample of the mask. A pixel wholly past the edge goes through
-    // alpha-to-coverage.
-    int covered = gl_SampleMaskIn[0] & all_samples();
+    // the ribbon's share of the samples within it and the halo's of the others; then
+    // alpha-to-coverage keeps every sample of the mask. A pixel wholly past the edge goes
+    // through alpha-to-coverage. (The strips past cores are rasterized at the pixel's center
+    // and blended by alpha over all of its samples: YarnRenderer::issue.)
     uvec2 pixel = uvec2(gl_FragCoord.xy);
     float u = float(hash_u32(pixel.x ^ hash_u32(pixel.y + 0x68e31da4u)) >> 8) * (1.0 / 16777216.0);
     if (astride) {
         // (A whole-yarn ribbon covers all of its samples within its radius: alpha 1.)
         gl_SampleMask[0] = inside | some_samples(all_samples() & ~inside, halo_out, u, true);
-        alpha = 1.0;
-    } else if (band && covered != all_samples()) {
-        gl_SampleMask[0] = some_samples(covered, alpha, u, true);
         alpha = 1.0;
     }
 #endif

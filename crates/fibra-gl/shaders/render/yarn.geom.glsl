@@ -9,9 +9,10 @@
 // the flyaways of those fibers reaches yarn_halo_reach past the yarn's radius on both sides,
 // drawn sparsely by the fragment stage. A whole-yarn ribbon (kind 4) is widened by that reach
 // (no triangle more: llvmpipe's cost is mostly per triangle). Past cores (kind 5, drawn by the
-// main pass) the halo is two strips of its own from the yarn's radius out, whose inner edge
-// MSAA resolves as any triangle edge, lit here per vertex as a whole-yarn ribbon's edge
-// (yarn_shading.glsl). The main pass runs none of the halo's work.
+// main pass) the halo is two strips of its own from the yarn's radius out, rasterized at pixel
+// centers and blended (the fragment stage takes each pixel's share of the halo), lit here per
+// vertex as a whole-yarn ribbon's edge (yarn_shading.glsl). The main pass runs none of the
+// halo's work.
 #include "render/yarn_common.glsl"
 #include "yarn/flyaway.glsl"
 layout(lines) in;
@@ -47,11 +48,9 @@ bool kind_shown(float kind) {
 }
 
 #ifdef FIBRA_HALO_PASS
-// Past cores the halo's weight, fitted on the swatch at ½×, 1× and 2× the framing distance
-// (cores at λ < 1) against the exact fibers' covered pixels: weight 1 gave +0.8, +0.4,
-// +3.1 %, none −0.9, −3.0, −4.1 %, 0.7 gives +0.3, −0.4, +1.6 % (FIDELITY.md). Where a ply's
-// halo lay over its own yarn it covered nothing new; past the yarn's radius every pixel is.
-const float HALO_PAST_CORES = 0.7;
+// How far (pixels) a strip past cores reaches beyond the halo: about the half diagonal of a
+// pixel, so that a pixel the halo touches from outside has its center on the strip.
+const float STRIP_PAD_PX = 0.75;
 // gs.halo_weight and gs.halo_level of the vertices emitted next.
 float emit_halo_weight = 1.0;
 float emit_halo_level = 0.0;
@@ -182,18 +181,27 @@ void main() {
     }
 #ifdef FIBRA_HALO_PAST_CORES
     // Past cores, the whole yarn's halo of the fibers they do not draw: its level at the share
-    // drawn, weighed by 1 − λ² as core_alpha weighs the ply's (yarn.frag.glsl).
+    // drawn, weighed by 1 − λ² as core_alpha weighs the ply's (yarn.frag.glsl). (Drawn with
+    // MSAA, a strip's pixels kept at least one sample each where they showed a flyaway, and a
+    // fitted 0.7 made up for it: FIDELITY.md, sixth and seventh passes.)
+    // Each strip reaches a pixel past the halo (STRIP_PAD_PX), so that every pixel the halo
+    // overlaps from outside has its center on the strip: the fragment stage takes its share of
+    // the pixel (strip_halo_alpha), v past 1 in yarn radii as on a ribbon. A pixel astride the
+    // yarn's radius with its center within has none; the cores cover most of it (a strip from
+    // a pixel within: the swatch's covered pixels and luminance the same to 0.1 %, FIDELITY.md).
     for (int s = -1; s <= 1; s += 2) {
         for (int i = 0; i < 2; i++) {
             float h = half_ws[i];
-            emit_halo_weight = HALO_PAST_CORES * (1.0 - halo_lambda[i] * halo_lambda[i]);
+            float pad = STRIP_PAD_PX * length(camera_position - te[i].position) / pixels_per_unit_at_1;
+            emit_halo_weight = 1.0 - halo_lambda[i] * halo_lambda[i];
             emit_halo_level = halo_level_of(halo_lambda[i]);
-            // The inner vertex (at the yarn's radius) and the outer, lit alike.
+            // The inner vertex (at the yarn's radius) and the outer, lit alike, as the yarn's
+            // edge.
             set_vertex(i, te[i].position + float(s) * h * sides[i], sides[i], float(s), kind, lambda, halo_lambda[i]);
             vec3 color = halo_vertex_color();
             gs.halo_color = color;
             EmitVertex();
-            float outer = h + reach_world;
+            float outer = h + reach_world + pad;
             set_vertex(i, te[i].position + float(s) * outer * sides[i], sides[i], float(s) * outer / max(h, 1e-12), kind, lambda, halo_lambda[i]);
             gs.halo_color = color;
             EmitVertex();
