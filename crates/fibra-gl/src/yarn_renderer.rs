@@ -1096,8 +1096,10 @@ impl YarnRenderer {
             // The strips past cores are rasterized at the pixel's center, and their fragments'
             // alpha blends over every sample of the pixel: the same light as alpha-to-coverage
             // over the same share of its samples, without llvmpipe's per-sample rasterization
-            // of a pixel-thin triangle (a third of the distant glove's frame was that:
-            // BENCHMARKS.md). They write no depth.
+            // of a pixel-thin triangle (most of the strips' cost on the distant glove:
+            // BENCHMARKS.md). They write no depth. The caller's state comes back after.
+            let multisample = gl.is_enabled(glow::MULTISAMPLE);
+            let depth_writes = gl.get_parameter_i32(glow::DEPTH_WRITEMASK) != 0;
             let blend_func = [
                 glow::BLEND_SRC_RGB,
                 glow::BLEND_DST_RGB,
@@ -1132,11 +1134,13 @@ impl YarnRenderer {
             }
             gl.disable(glow::SAMPLE_ALPHA_TO_COVERAGE);
             if what == Draw::HaloStrips {
-                gl.enable(glow::MULTISAMPLE);
+                if multisample {
+                    gl.enable(glow::MULTISAMPLE);
+                }
                 gl.disable(glow::BLEND);
                 let [a, b, c, d] = blend_func;
                 gl.blend_func_separate(a, b, c, d);
-                gl.depth_mask(true);
+                gl.depth_mask(depth_writes);
             }
             gl.bind_vertex_array(None);
             gl.active_texture(glow::TEXTURE0);
