@@ -11,6 +11,7 @@
 //! - [`target`]: multisampled offscreen render target with resolve and RGBA8 read-back.
 //! - [`query`]: GPU timer and primitive-count queries.
 //! - [`feedback`]: transform-feedback capture for GPU-vs-CPU parity tests.
+//! - [`patch_lists`]: which patches each camera pass may draw, found on the CPU.
 //! - [`chunks`]: splitting patch draws under llvmpipe's tessellation vertex limit.
 //! - [`image`]: PNG writing/reading and image comparison for tests.
 //!
@@ -26,6 +27,7 @@ pub mod fiber_lines;
 pub mod frame;
 pub mod image;
 pub mod layout;
+pub mod patch_lists;
 pub mod program;
 pub mod query;
 pub mod shader_source;
@@ -48,4 +50,4 @@ pub use program::{Program, Stage, UniformValue};
 pub use query::{Queries, QueryResults};
 pub use shader_source::{ResolvedShader, ShaderDefines, ShaderSources};
 pub use target::{ColorFormat, OffscreenTarget};
-pub use yarn_renderer::{CoreImages, RenderSettings, YarnRenderer};
+pub use yarn_renderer::{CoreImages, PassTimes, RenderSettings, YarnRenderer};

@@ -2,10 +2,12 @@
 //!
 //! # How it works
 //!
-//! [`Queries`] owns one `GL_TIME_ELAPSED` and one `GL_PRIMITIVES_GENERATED` query object.
+//! [`Queries`] owns one `GL_TIME_ELAPSED` and two `GL_PRIMITIVES_GENERATED` query objects.
 //! [`Queries::begin`] / [`Queries::end`] bracket the draws ([`Queries::stop_counting`] ends
-//! the primitive count early, for draws that are no fiber segments); [`Queries::results`] waits for the
-//! GPU and returns nanoseconds and the primitive count. `GL_PRIMITIVES_GENERATED` counts the
+//! the primitive count early, for draws that are no fiber segments, and the second count,
+//! [`Queries::begin_counting_strips`] to [`Queries::stop_counting_strips`], takes the halo's
+//! strips past cores); [`Queries::results`] waits for the GPU and returns nanoseconds and the
+//! primitive counts. `GL_PRIMITIVES_GENERATED` counts the
 //! primitives leaving the last vertex-processing stage: geometry-shader output when there is a
 //! geometry shader (a triangle strip of 4 vertices counts 2), otherwise tessellation output
 //! (an isoline of `n` segments counts `n` lines).
@@ -24,8 +26,10 @@ use crate::GlError;
 pub struct QueryResults {
     /// GPU time between begin and end, in nanoseconds.
     pub elapsed_ns: u64,
-    /// `GL_PRIMITIVES_GENERATED` between begin and end.
+    /// `GL_PRIMITIVES_GENERATED` between begin and end (or `stop_counting`).
     pub primitives_generated: u64,
+    /// The triangles of the halo's strips past cores that were drawn (0 without them).
+    pub halo_strip_triangles: u64,
 }
 
 /// A reusable pair of timer and primitive queries. Deleted on drop.
@@ -33,9 +37,13 @@ pub struct Queries {
     gl: Arc<glow::Context>,
     time: glow::Query,
     primitives: glow::Query,
+    strips: glow::Query,
     active: bool,
     /// The primitive query is active (from begin to stop_counting or end).
     counting: bool,
+    /// The strips' query is active, and it was used in this span.
+    counting_strips: bool,
+    strips_counted: bool,
 }
 
 impl Queries {
@@ -46,20 +54,25 @@ impl Queries {
             message,
         };
         // SAFETY: object creation on the current context.
-        let (time, primitives) = unsafe { (gl.create_query(), gl.create_query()) };
-        match (time, primitives) {
-            (Ok(time), Ok(primitives)) => Ok(Queries {
+        let (time, primitives, strips) =
+            unsafe { (gl.create_query(), gl.create_query(), gl.create_query()) };
+        match (time, primitives, strips) {
+            (Ok(time), Ok(primitives), Ok(strips)) => Ok(Queries {
                 gl: Arc::clone(gl),
                 time,
                 primitives,
+                strips,
                 active: false,
                 counting: false,
+                counting_strips: false,
+                strips_counted: false,
             }),
-            (time, primitives) => {
+            (time, primitives, strips) => {
                 // SAFETY: deleting a query this function made, which nothing else uses.
                 unsafe {
                     time.iter()
                         .chain(&primitives)
+                        .chain(&strips)
                         .for_each(|q| gl.delete_query(*q))
                 };
                 Err(create("glGenQueries failed".into()))
@@ -83,7 +96,30 @@ impl Queries {
         }
         self.active = true;
         self.counting = true;
+        self.strips_counted = false;
         crate::check_gl_error(&self.gl, "beginning GPU queries")
+    }
+
+    /// Starts the strips' count, after [`Queries::stop_counting`] (one primitive query may be
+    /// active at a time). Does nothing outside a span or while the first count runs.
+    pub fn begin_counting_strips(&mut self) -> Result<(), GlError> {
+        if self.active && !self.counting && !self.counting_strips {
+            // SAFETY: no primitive query is active (the first count has stopped).
+            unsafe { self.gl.begin_query(glow::PRIMITIVES_GENERATED, self.strips) };
+            self.counting_strips = true;
+            self.strips_counted = true;
+        }
+        crate::check_gl_error(&self.gl, "beginning the strips' count")
+    }
+
+    /// Ends the strips' count. Does nothing unless it runs.
+    pub fn stop_counting_strips(&mut self) -> Result<(), GlError> {
+        if self.counting_strips {
+            // SAFETY: our strips' query is the active one of its target.
+            unsafe { self.gl.end_query(glow::PRIMITIVES_GENERATED) };
+            self.counting_strips = false;
+        }
+        crate::check_gl_error(&self.gl, "ending the strips' count")
     }
 
     /// Ends the primitive count within an active span (the timer goes on to [`Queries::end`]):
@@ -105,6 +141,7 @@ impl Queries {
             ));
         }
         self.stop_counting()?;
+        self.stop_counting_strips()?;
         // SAFETY: the timer target has our query active (begin succeeded).
         unsafe { self.gl.end_query(glow::TIME_ELAPSED) };
         self.active = false;
@@ -121,6 +158,11 @@ impl Queries {
         Ok(QueryResults {
             elapsed_ns: query_u64(&self.gl, self.time),
             primitives_generated: query_u64(&self.gl, self.primitives),
+            halo_strip_triangles: if self.strips_counted {
+                query_u64(&self.gl, self.strips)
+            } else {
+                0
+            },
         })
     }
 
@@ -154,7 +196,7 @@ impl Drop for Queries {
         // SAFETY: the queries belong to this context; an active one is ended first, as
         // deleting an active query would end it anyway.
         unsafe {
-            if self.counting {
+            if self.counting || self.counting_strips {
                 self.gl.end_query(glow::PRIMITIVES_GENERATED);
             }
             if self.active {
@@ -162,6 +204,7 @@ impl Drop for Queries {
             }
             self.gl.delete_query(self.time);
             self.gl.delete_query(self.primitives);
+            self.gl.delete_query(self.strips);
         }
     }
 }

@@ -10,6 +10,7 @@
 
 use crate::camera::Camera;
 use crate::coverage::PlyCoverage;
+use crate::patch_lists::{ListInputs, PatchLists};
 use crate::shadow::{LightView, ShadowMap, ShadowMapArray};
 use crate::yarn_block::{max_real_fibers_per_ply, YarnBlock, MAX_ISOLINES};
 use crate::yarn_data::{GpuControlPoint, YarnData};
@@ -131,6 +132,13 @@ pub struct RenderSettings {
     pub diffuse: bool,
     pub specular: bool,
     pub ambient: bool,
+    /// Each camera pass goes over only the patches it may draw (crate::patch_lists; the
+    /// picture is the same): off only to test or measure it.
+    pub patch_lists: bool,
+    /// Wait for the GL at the end of each pass and time it ([`YarnRenderer::last_pass_times`]):
+    /// each pass's share of the same frame, whatever else loads the machine (the frame
+    /// itself a little slower for the waits).
+    pub time_passes: bool,
 }
 
 impl Default for RenderSettings {
@@ -169,6 +177,8 @@ impl Default for RenderSettings {
             diffuse: true,
             specular: true,
             ambient: true,
+            patch_lists: true,
+            time_passes: false,
         }
     }
 }
@@ -379,6 +389,10 @@ pub struct YarnRenderer {
     /// The environment lights' shadow maps (created on first use) and a 1×1 stand-in.
     env_shadows: std::cell::RefCell<Option<ShadowMapArray>>,
     no_env_shadow: ShadowMapArray,
+    /// The last draw's pass times, with [`RenderSettings::time_passes`].
+    pass_times: std::cell::Cell<Option<PassTimes>>,
+    /// Each patch's four control points (the static index buffer's), for the patch lists.
+    patch_indices: Vec<[u32; 4]>,
     /// The ambient table (a 1×1×1 open one until [`YarnRenderer::set_ambient_table`]).
     ambient_table: glow::Texture,
     ambient_yarn_radius: Option<f32>,
@@ -503,6 +517,8 @@ impl YarnRenderer {
                 glow::STATIC_DRAW,
             );
             gl.bind_vertex_array(None);
+            // The camera passes' patch lists, written each frame (crate::patch_lists).
+            let lists = [create_buffer(gl)?, create_buffer(gl)?, create_buffer(gl)?];
             let ubo = create_buffer(gl)?;
             gl.bind_buffer(glow::UNIFORM_BUFFER, Some(ubo));
             gl.buffer_data_u8_slice(
@@ -580,7 +596,12 @@ impl YarnRenderer {
                 program,
                 halo_programs,
                 vao,
-                buffers: vec![vbo, ebo, ubo],
+                buffers: vec![vbo, ebo, ubo, lists[0], lists[1], lists[2]],
+                patch_indices: data
+                    .indices
+                    .chunks(4)
+                    .map(|p| [p[0], p[1], p[2], p[3]])
+                    .collect(),
                 textures: vec![fiber_tex, period_tex, core_nd, core_dr, colors_tex],
                 block,
                 patch_count: data.patch_count(),
@@ -591,6 +612,7 @@ impl YarnRenderer {
                 shadow: std::cell::RefCell::new(None),
                 no_shadow: ShadowMap::new(gl, 1)?,
                 env_shadows: std::cell::RefCell::new(None),
+                pass_times: std::cell::Cell::new(None),
                 no_env_shadow: ShadowMapArray::new(gl, 1, 1)?,
                 ambient_table: texture_3d_rg8(gl, 1, 1, 1, &[255, 255])?,
                 ambient_yarn_radius: None,
@@ -741,6 +763,21 @@ impl YarnRenderer {
         s: &RenderSettings,
         queries: Option<&mut Queries>,
     ) -> Result<(), GlError> {
+        // With s.time_passes: the seconds since the last mark, once the GL has finished.
+        let mut last_mark = std::time::Instant::now();
+        let mut mark = || {
+            if !s.time_passes {
+                return 0.0;
+            }
+            // SAFETY: waits for the context's work; no other effect.
+            unsafe { self.gl.finish() };
+            let now = std::time::Instant::now();
+            let t = now.duration_since(last_mark).as_secs_f64();
+            last_mark = now;
+            t
+        };
+        mark();
+        let mut times = PassTimes::default();
         let env_lights = s.environment.as_ref().map_or(0, |e| e.lights.len());
         let light = if s.shadows && env_lights == 0 {
             Some(self.draw_shadow_map(s)?)
@@ -762,24 +799,101 @@ impl YarnRenderer {
         let halo = self.halo_programs.as_ref().filter(|_| s.lod);
         self.set("yarn_level_in_halo_pass", halo.is_some() as i32)?;
         let maps = (light.is_some(), !env_views.is_empty());
+        // Each pass over the patches it may draw (crate::patch_lists).
+        let [main, ribbons, strips] = match s.patch_lists {
+            true => self.upload_patch_lists(camera, width, height, s, halo.is_some())?,
+            false => [Patches::All; 3],
+        };
         self.program.bind();
-        let drawn = self.issue(s, maps, Draw::Fibers);
+        let drawn = self.issue(s, maps, Draw::Fibers, main);
         self.set("yarn_level_in_halo_pass", 0)?;
         drawn?;
+        times.main_s = mark();
         if let Some(halo) = halo {
             let drawn = (|| {
                 halo.ribbons.bind();
-                self.issue(s, maps, Draw::HaloRibbons)?;
-                if let Some(q) = queries {
+                self.issue(s, maps, Draw::HaloRibbons, ribbons)?;
+                times.halo_ribbons_s = mark();
+                let mut queries = queries;
+                if let Some(q) = queries.as_deref_mut() {
                     q.stop_counting()?;
                 }
                 halo.past_cores.bind();
-                self.issue(s, maps, Draw::HaloStrips)
+                if let Some(q) = queries.as_deref_mut() {
+                    q.begin_counting_strips()?;
+                }
+                self.issue(s, maps, Draw::HaloStrips, strips)?;
+                if let Some(q) = queries {
+                    q.stop_counting_strips()?;
+                }
+                times.halo_strips_s = mark();
+                Ok(())
             })();
             self.program.bind();
             drawn?;
         }
+        self.pass_times.set(s.time_passes.then_some(times));
         self.opaque_alpha()
+    }
+
+    /// The patch lists of the camera passes for this view (main, halo ribbons, halo strips),
+    /// written into their buffers.
+    fn upload_patch_lists(
+        &self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        s: &RenderSettings,
+        halo: bool,
+    ) -> Result<[Patches; 3], GlError> {
+        let view = ViewUniforms::of_camera(camera, width, height);
+        let b = &self.block;
+        let inputs = ListInputs {
+            planes: Camera::frustum_planes(view.clip_from_world),
+            camera_position: view.camera_position,
+            pixels_per_unit_at_1: view.pixels_per_unit_at_1,
+            cull: s.cull,
+            lod: s.lod,
+            halo,
+            strips: self.coverage.yarn_halo_reach > 0.0,
+            yarn_lod_px: s.yarn_lod_px,
+            lod_width_px: s.lod_width_px,
+            yarn_width: 2.0 * b.yarn_half_width * b.yarn_scale,
+            fiber_width: 2.0 * b.fiber_radius,
+        };
+        let lists = PatchLists::classify(&self.patch_spheres, &inputs);
+        let gl = &*self.gl;
+        let mut out = [Patches::All; 3];
+        for (k, list) in [&lists.main, &lists.ribbons, &lists.strips]
+            .into_iter()
+            .enumerate()
+        {
+            let elements: Vec<u32> = list
+                .iter()
+                .flat_map(|&i| self.patch_indices[i as usize])
+                .collect();
+            let buffer = self.buffers[3 + k];
+            // SAFETY: writes a buffer of this renderer through the copy-write target (no VAO
+            // state changes); the slice outlives the call.
+            unsafe {
+                gl.bind_buffer(glow::COPY_WRITE_BUFFER, Some(buffer));
+                gl.buffer_data_u8_slice(
+                    glow::COPY_WRITE_BUFFER,
+                    bytemuck::cast_slice(&elements),
+                    glow::STREAM_DRAW,
+                );
+                gl.bind_buffer(glow::COPY_WRITE_BUFFER, None);
+            }
+            out[k] = Patches::Listed(buffer, list.len() as u32);
+        }
+        crate::check_gl_error(gl, "writing the patch lists")?;
+        Ok(out)
+    }
+
+    /// The wall time of each pass of the last draw, each waited for, with
+    /// [`RenderSettings::time_passes`] (else `None`).
+    pub fn last_pass_times(&self) -> Option<PassTimes> {
+        self.pass_times.get()
     }
 
     /// Every sample's alpha to 1 after the yarn pass, RGB untouched: the picture is opaque
@@ -857,7 +971,7 @@ impl YarnRenderer {
     ) -> Result<(), GlError> {
         self.set_uniforms(&ViewUniforms::of_camera(camera, width, height), s)?;
         self.set_shadow_uniforms(None, s)?;
-        self.issue(s, (false, false), Draw::Fibers)
+        self.issue(s, (false, false), Draw::Fibers, Patches::All)
     }
 
     /// Render the light's view, depth only, into the shadow map (created on first use).
@@ -942,7 +1056,7 @@ impl YarnRenderer {
         self.set("env_light_count", 0)?;
         self.set("depth_only", 1)?;
         self.program.bind();
-        let drawn = self.issue(&occluders, (false, false), Draw::Fibers);
+        let drawn = self.issue(&occluders, (false, false), Draw::Fibers, Patches::All);
         self.set("depth_only", 0)?;
         restore();
         drawn?;
@@ -1051,7 +1165,12 @@ impl YarnRenderer {
         s: &RenderSettings,
         (with_shadow_map, with_env_maps): (bool, bool),
         what: Draw,
+        patches: Patches,
     ) -> Result<(), GlError> {
+        let (elements, patch_count) = match patches {
+            Patches::All => (self.buffers[1], self.patch_count),
+            Patches::Listed(buffer, n) => (buffer, n),
+        };
         let per_patch = match what {
             Draw::Fibers => self.vertices_per_patch_max(s),
             Draw::HaloRibbons | Draw::HaloStrips => isoline_vertices(1, self.segments_max(s)),
@@ -1085,6 +1204,7 @@ impl YarnRenderer {
             gl.bind_texture(glow::TEXTURE_3D, Some(self.ambient_table));
             gl.bind_buffer_base(glow::UNIFORM_BUFFER, 0, Some(self.buffers[2]));
             gl.bind_vertex_array(Some(self.vao));
+            gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(elements));
             gl.patch_parameter_i32(glow::PATCH_VERTICES, 4);
             gl.enable(glow::DEPTH_TEST);
             // LOD ribbons cover a fraction of their pixels (yarn.frag.glsl's alpha); every
@@ -1119,7 +1239,7 @@ impl YarnRenderer {
                 );
                 gl.depth_mask(false);
             }
-            for (first, count) in draw_chunks(0, self.patch_count, per_patch) {
+            for (first, count) in draw_chunks(0, patch_count, per_patch) {
                 let mut at = first;
                 while at < first + count {
                     let n = per_draw.min(first + count - at);
@@ -1142,6 +1262,8 @@ impl YarnRenderer {
                 gl.blend_func_separate(a, b, c, d);
                 gl.depth_mask(depth_writes);
             }
+            // The VAO keeps the cloth's own index buffer between draws.
+            gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(self.buffers[1]));
             gl.bind_vertex_array(None);
             gl.active_texture(glow::TEXTURE0);
         }
@@ -1151,6 +1273,27 @@ impl YarnRenderer {
     fn z_step(&self) -> f32 {
         fibra_model::presets::DEFAULT_Z_STEP
     }
+}
+
+/// The patches a draw goes over: every patch of the cloth (its own index buffer) or a list
+/// made for this frame (a buffer of `n` patches' indices, crate::patch_lists).
+#[derive(Clone, Copy, Debug)]
+enum Patches {
+    All,
+    Listed(glow::Buffer, u32),
+}
+
+/// Seconds of wall time of each pass of one draw, each waited for
+/// ([`RenderSettings::time_passes`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PassTimes {
+    /// The main pass, with the shadow maps before it.
+    pub main_s: f64,
+    /// The halo pass's whole-yarn ribbons, widened for their halo (the main pass draws them
+    /// without the halo).
+    pub halo_ribbons_s: f64,
+    /// The halo's strips past cores.
+    pub halo_strips_s: f64,
 }
 
 /// What a draw of the yarn pass draws: the main pass's fibers and cores (or one whole-yarn

@@ -751,3 +751,52 @@ fn goldens_are_never_written_or_skipped_under_ci() {
     }
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn passes_over_only_the_patches_they_may_draw_change_no_pixel() {
+    let Some((_ctx, gl)) = common::context() else {
+        return;
+    };
+    let cloth = common::knit_cloth(3, 2, "cotton1");
+    let r = common::renderer(&gl, &cloth);
+    let size = FrameSize {
+        width: 160,
+        height: 120,
+        msaa: 4,
+    };
+    let off = RenderSettings {
+        patch_lists: false,
+        ..RenderSettings::default()
+    };
+    // Close (fibers and cores, part of the swatch out of the frame), at the framing distance,
+    // and far (cores with the halo's strips, then whole-yarn ribbons), with and without the
+    // halo pass (LOD off: none).
+    for (z, lod) in [
+        (0.3, true),
+        (1.0, true),
+        (2.0, true),
+        (6.0, true),
+        (1.0, false),
+    ] {
+        let cam = framed(&cloth, size, zoom(z));
+        let on = RenderSettings {
+            lod,
+            ..RenderSettings::default()
+        };
+        let off = RenderSettings { lod, ..off.clone() };
+        let (listed, q_on) = render_frame(&r, &cam, &on, size).unwrap_or_else(|e| panic!("{e}"));
+        let (all, q_off) = render_frame(&r, &cam, &off, size).unwrap_or_else(|e| panic!("{e}"));
+        assert!(coverage(&all) > 0.002, "zoom {z}: the swatch is drawn");
+        assert!(q_off.primitives_generated > 0, "zoom {z}: nothing drawn");
+        assert_eq!(
+            (q_on.primitives_generated, q_on.halo_strip_triangles),
+            (q_off.primitives_generated, q_off.halo_strip_triangles),
+            "zoom {z}, lod {lod}"
+        );
+        assert!(
+            listed == all,
+            "zoom {z}, lod {lod}: the lists changed {} bytes",
+            listed.iter().zip(&all).filter(|(a, b)| a != b).count()
+        );
+    }
+}

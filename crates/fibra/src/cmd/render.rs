@@ -14,7 +14,7 @@ use fibra_gl::frame::{bind_and_clear, new_target_as, FrameSize};
 use fibra_gl::yarn_block::max_real_fibers_per_ply;
 use fibra_gl::yarn_renderer::{yarn_programs, YarnFeatures};
 use fibra_gl::{Camera, ColorFormat, CoreImages, Framing, GlError, OffscreenTarget};
-use fibra_gl::{Queries, RenderSettings, YarnRenderer};
+use fibra_gl::{PassTimes, Queries, RenderSettings, YarnRenderer};
 use fibra_model::cloth::{Cloth, ClothOptions};
 use fibra_model::material::FiberMaterial;
 use fibra_model::samples::SampleKind;
@@ -123,6 +123,11 @@ pub struct ViewArgs {
     /// pixels than its fibers.
     #[arg(long)]
     pub no_halo: bool,
+    /// With `--stats`: wait for each pass and print its wall time (main, halo ribbons, halo
+    /// strips; the mean of the frames after the first): the passes' shares of the
+    /// same frames, whatever else loads the machine.
+    #[arg(long)]
+    pub pass_times: bool,
     /// Colour fibers by type (core, regular, loop, hair), by ply or by level of detail.
     #[arg(long, value_enum, default_value = "yarn")]
     pub color_by: ColorBy,
@@ -303,6 +308,7 @@ impl ViewArgs {
             diffuse: !self.no_diffuse,
             specular: !self.no_specular,
             ambient: !self.no_ambient,
+            time_passes: self.pass_times,
             lod_width_px: self.lod_px,
             yarn_lod_px: self.yarn_lod_px,
             segment_px: self.segment_px,
@@ -430,6 +436,10 @@ pub struct FrameStats {
     /// Patches that survive frustum culling.
     pub patches_drawn: u32,
     pub primitives: u64,
+    /// Triangles of the halo's strips past cores drawn.
+    pub halo_strip_triangles: u64,
+    /// With `--pass-times`: each pass's wall time, the mean of the frames after the first.
+    pub pass_times: Option<PassTimes>,
     pub gpu_ns: u64,
     /// Wall time of the first frame (includes shader compilation on llvmpipe).
     pub first_frame_s: f64,
@@ -516,6 +526,7 @@ pub fn render_with<T>(
     let mut queries = Queries::new(&gl)?;
     let mut last = None;
     let mut times = Vec::new();
+    let mut passes = Vec::new();
     for _ in 0..frames.max(1) {
         let start = Instant::now();
         bind_and_clear(&target);
@@ -524,6 +535,7 @@ pub fn render_with<T>(
         // SAFETY: waits for the frame on the current context, so the wall time is the frame's.
         unsafe { gl.finish() };
         times.push(start.elapsed().as_secs_f64());
+        passes.extend(renderer.last_pass_times());
         last = Some(r);
     }
     target.resolve();
@@ -543,6 +555,12 @@ pub fn render_with<T>(
             renderer.patch_count()
         },
         primitives: r.primitives_generated,
+        halo_strip_triangles: r.halo_strip_triangles,
+        pass_times: mean_pass_times(if passes.len() > 1 {
+            &passes[1..]
+        } else {
+            &passes
+        }),
         gpu_ns: r.elapsed_ns,
         first_frame_s: times[0],
         frame_s: steady.iter().sum::<f64>() / steady.len() as f64,
@@ -550,6 +568,17 @@ pub fn render_with<T>(
         renderer: ctx.renderer_info().renderer,
     };
     Ok((rgba, stats))
+}
+
+/// The mean of each pass's times (None: none timed).
+fn mean_pass_times(p: &[PassTimes]) -> Option<PassTimes> {
+    let n = p.len() as f64;
+    let mean = |f: fn(&PassTimes) -> f64| p.iter().map(f).sum::<f64>() / n;
+    (!p.is_empty()).then(|| PassTimes {
+        main_s: mean(|t| t.main_s),
+        halo_ribbons_s: mean(|t| t.halo_ribbons_s),
+        halo_strips_s: mean(|t| t.halo_strips_s),
+    })
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -629,11 +658,12 @@ pub fn run(a: Args) -> Result<()> {
     };
     if a.stats {
         eprintln!(
-            "patches {} of {} drawn | fiber segments generated {} ({} ribbon triangles, GL_PRIMITIVES_GENERATED) | GPU time {:.1} ms | frame {:.1} ms wall ({} frames, first {:.1} ms) | GPU memory {:.2} MB | {}",
+            "patches {} of {} drawn | fiber segments generated {} ({} ribbon triangles, GL_PRIMITIVES_GENERATED) | halo strips {} triangles | GPU time {:.1} ms | frame {:.1} ms wall ({} frames, first {:.1} ms) | GPU memory {:.2} MB | {}",
             st.patches_drawn,
             st.patches,
             st.primitives / 2,
             st.primitives,
+            st.halo_strip_triangles,
             st.gpu_ns as f64 / 1e6,
             st.frame_s * 1e3,
             frames.max(1),
@@ -641,6 +671,14 @@ pub fn run(a: Args) -> Result<()> {
             st.gpu_bytes as f64 / 1e6,
             st.renderer
         );
+        if let Some(p) = st.pass_times {
+            eprintln!(
+                "passes, each waited for: main {:.1} ms | halo ribbons {:.1} ms | halo strips {:.1} ms",
+                p.main_s * 1e3,
+                p.halo_ribbons_s * 1e3,
+                p.halo_strips_s * 1e3
+            );
+        }
     }
     eprintln!(
         "wrote {} ({}x{})",
