@@ -132,6 +132,9 @@ pub struct RenderSettings {
     pub diffuse: bool,
     pub specular: bool,
     pub ambient: bool,
+    /// Draw the halo pass when the program has one (off: the main pass draws the whole-yarn
+    /// ribbons without their halo, as a program built without it does).
+    pub halo_pass: bool,
     /// Each camera pass goes over only the patches it may draw (crate::patch_lists; the
     /// picture is the same): off only to test or measure it.
     pub patch_lists: bool,
@@ -177,6 +180,7 @@ impl Default for RenderSettings {
             diffuse: true,
             specular: true,
             ambient: true,
+            halo_pass: true,
             patch_lists: true,
             time_passes: false,
         }
@@ -796,7 +800,7 @@ impl YarnRenderer {
         // not draw. Its first part draws the whole-yarn ribbons, widened for their halo, which
         // the main pass then leaves out; its second the strips of halo past cores, which are no
         // fiber segments (not counted).
-        let halo = self.halo_programs.as_ref().filter(|_| s.lod);
+        let halo = self.halo_programs.as_ref().filter(|_| s.lod && s.halo_pass);
         self.set("yarn_level_in_halo_pass", halo.is_some() as i32)?;
         let maps = (light.is_some(), !env_views.is_empty());
         // Each pass over the patches it may draw (crate::patch_lists).

@@ -210,3 +210,55 @@ fn a_lone_unusable_curve_is_an_error_naming_the_model() {
     }
     assert_eq!(entries(dir.path()), vec!["dot.txt".to_string()]);
 }
+
+#[test]
+fn alternate_compares_the_frames_of_a_still_and_refuses_anything_else() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let tiny = ["render", "--width", "64", "--height", "48", "-o", "a.png"];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> { [&tiny[..], extra].concat() };
+    for (extra, names) in [
+        (
+            &["--alternate", "no-halo", "--frames", "9"][..],
+            &["--alternate", "--stats"][..],
+        ),
+        (
+            &["--alternate", "no-halo", "--stats", "--frames", "3"],
+            &["--frames 7"],
+        ),
+        (
+            &[
+                "--alternate",
+                "no-halo",
+                "--stats",
+                "--frames",
+                "9",
+                "--no-halo",
+            ],
+            &["--no-halo"],
+        ),
+        (
+            &[
+                "--alternate",
+                "no-patch-lists",
+                "--stats",
+                "--turntable",
+                "9",
+            ],
+            &["a sequence"],
+        ),
+    ] {
+        let out = run_in(d, &with(extra));
+        assert_one_line_error(&out, &format!("{extra:?}"), names);
+        assert!(entries(d).is_empty(), "{extra:?}: {:?}", entries(d));
+    }
+    let (_, stderr) = common::ok_in(
+        d,
+        &with(&["--alternate", "no-halo", "--stats", "--frames", "9"]),
+    );
+    assert!(
+        stderr.contains("default frames against the two beside them with no halo: median")
+            && stderr.contains("(2 frames)"),
+        "{stderr}"
+    );
+}

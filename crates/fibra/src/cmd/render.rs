@@ -128,6 +128,12 @@ pub struct ViewArgs {
     /// same frames, whatever else loads the machine.
     #[arg(long)]
     pub pass_times: bool,
+    /// With `--frames N` (7 or more) and `--stats`: draw every second frame with this switch
+    /// (no-halo: without the halo pass; no-patch-lists: each pass over every patch) and print
+    /// how much longer the other frames take than their neighbours with it (median and mean
+    /// of the ratios): a comparison inside one process, whatever else loads the machine.
+    #[arg(long, value_enum)]
+    pub alternate: Option<Alternate>,
     /// Colour fibers by type (core, regular, loop, hair), by ply or by level of detail.
     #[arg(long, value_enum, default_value = "yarn")]
     pub color_by: ColorBy,
@@ -172,6 +178,29 @@ pub struct ViewArgs {
     /// Leave the ambient term out (the constant ambient, or the environment's remainder).
     #[arg(long)]
     pub no_ambient: bool,
+}
+
+/// A switch `--alternate` turns on every second frame.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Alternate {
+    NoHalo,
+    NoPatchLists,
+}
+
+impl Alternate {
+    fn apply(self, s: &mut RenderSettings) {
+        match self {
+            Alternate::NoHalo => s.halo_pass = false,
+            Alternate::NoPatchLists => s.patch_lists = false,
+        }
+    }
+
+    fn flag(self) -> &'static str {
+        match self {
+            Alternate::NoHalo => "no halo",
+            Alternate::NoPatchLists => "no patch lists",
+        }
+    }
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -440,6 +469,8 @@ pub struct FrameStats {
     pub halo_strip_triangles: u64,
     /// With `--pass-times`: each pass's wall time, the mean of the frames after the first.
     pub pass_times: Option<PassTimes>,
+    /// With `--alternate`: each frame's wall time, and whether it had the switch on.
+    pub frame_times: Vec<(f64, bool)>,
     pub gpu_ns: u64,
     /// Wall time of the first frame (includes shader compilation on llvmpipe).
     pub first_frame_s: f64,
@@ -527,11 +558,19 @@ pub fn render_with<T>(
     let mut last = None;
     let mut times = Vec::new();
     let mut passes = Vec::new();
-    for _ in 0..frames.max(1) {
+    let mut switched = settings.clone();
+    if let Some(alt) = view.alternate {
+        alt.apply(&mut switched);
+    }
+    for i in 0..frames.max(1) {
         let start = Instant::now();
         bind_and_clear(&target);
-        let r =
-            renderer.draw_measured(&camera, view.width, view.height, &settings, &mut queries)?;
+        // With --alternate, odd frames have the switch on.
+        let s = match view.alternate.is_some() && i % 2 == 1 {
+            true => &switched,
+            false => &settings,
+        };
+        let r = renderer.draw_measured(&camera, view.width, view.height, s, &mut queries)?;
         // SAFETY: waits for the frame on the current context, so the wall time is the frame's.
         unsafe { gl.finish() };
         times.push(start.elapsed().as_secs_f64());
@@ -556,6 +595,14 @@ pub fn render_with<T>(
         },
         primitives: r.primitives_generated,
         halo_strip_triangles: r.halo_strip_triangles,
+        frame_times: match view.alternate {
+            Some(_) => times
+                .iter()
+                .enumerate()
+                .map(|(i, &t)| (t, i % 2 == 1))
+                .collect(),
+            None => Vec::new(),
+        },
         pass_times: mean_pass_times(if passes.len() > 1 {
             &passes[1..]
         } else {
@@ -568,6 +615,27 @@ pub fn render_with<T>(
         renderer: ctx.renderer_info().renderer,
     };
     Ok((rgba, stats))
+}
+
+/// With `--alternate`: each frame without the switch (from the fifth on: the first ones hold
+/// shader compilation) against the mean of the two with it beside it, as (median, mean) of
+/// `(its time / theirs) − 1`, and the number of such frames.
+fn alternate_ratios(frames: &[(f64, bool)]) -> Option<(f64, f64, usize)> {
+    let mut r: Vec<f64> = (4..frames.len().saturating_sub(1))
+        .filter(|&i| !frames[i].1)
+        .map(|i| frames[i].0 / (0.5 * (frames[i - 1].0 + frames[i + 1].0)) - 1.0)
+        .collect();
+    if r.is_empty() {
+        return None;
+    }
+    r.sort_by(f64::total_cmp);
+    let n = r.len();
+    let median = if n % 2 == 1 {
+        r[n / 2]
+    } else {
+        0.5 * (r[n / 2 - 1] + r[n / 2])
+    };
+    Some((median, r.iter().sum::<f64>() / n as f64, n))
 }
 
 /// The mean of each pass's times (None: none timed).
@@ -594,6 +662,9 @@ pub fn run(a: Args) -> Result<()> {
     let still_only = |what: &str| -> Result<()> {
         if !exr_sequence && (exr || !a.hdr.is_default()) {
             bail!("EXR output, --tonemap and --exposure are for a still image, not {what}");
+        }
+        if a.view.alternate.is_some() {
+            bail!("--alternate compares the frames of a still, not {what}");
         }
         Ok(())
     };
@@ -636,6 +707,14 @@ pub fn run(a: Args) -> Result<()> {
         return sequence(up, &cloth, &mut StillCloth, &colors);
     }
     let frames = a.frames.unwrap_or(1);
+    if let Some(alt) = a.view.alternate {
+        if !a.stats || frames < 7 {
+            bail!("--alternate compares frames: it needs --stats and --frames 7 or more");
+        }
+        if alt == Alternate::NoHalo && (a.view.no_halo || a.view.no_lod) {
+            bail!("--alternate no-halo needs the halo (not --no-halo or --no-lod)");
+        }
+    }
     // An EXR holds 16 bytes a pixel before its (lossless) compression.
     let bytes = match exr {
         true => u64::from(a.view.width) * u64::from(a.view.height) * 16 + 64 * 1024,
@@ -671,6 +750,16 @@ pub fn run(a: Args) -> Result<()> {
             st.gpu_bytes as f64 / 1e6,
             st.renderer
         );
+        if let (Some(alt), Some((median, mean, n))) =
+            (a.view.alternate, alternate_ratios(&st.frame_times))
+        {
+            eprintln!(
+                "default frames against the two beside them with {}: median {:+.1} %, mean {:+.1} % ({n} frames)",
+                alt.flag(),
+                median * 100.0,
+                mean * 100.0
+            );
+        }
         if let Some(p) = st.pass_times {
             eprintln!(
                 "passes, each waited for: main {:.1} ms | halo ribbons {:.1} ms | halo strips {:.1} ms",
