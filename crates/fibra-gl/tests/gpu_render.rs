@@ -771,6 +771,7 @@ fn passes_over_only_the_patches_they_may_draw_change_no_pixel() {
     // Close (fibers and cores, part of the swatch out of the frame), at the framing distance,
     // and far (cores with the halo's strips, then whole-yarn ribbons), with and without the
     // halo pass (LOD off: none).
+    let mut strips = 0;
     for (z, lod) in [
         (0.3, true),
         (1.0, true),
@@ -798,5 +799,8 @@ fn passes_over_only_the_patches_they_may_draw_change_no_pixel() {
             "zoom {z}, lod {lod}: the lists changed {} bytes",
             listed.iter().zip(&all).filter(|(a, b)| a != b).count()
         );
+        strips += q_on.halo_strip_triangles;
     }
+    // The halo's strips past cores were among what the lists chose.
+    assert!(strips > 0, "no view had strips of halo past cores");
 }
