@@ -261,4 +261,15 @@ fn alternate_compares_the_frames_of_a_still_and_refuses_anything_else() {
             && stderr.contains("(2 frames)"),
         "{stderr}"
     );
+    // An even count ends on a switched frame: the picture is still a default one's.
+    let default = std::fs::read(d.join("a.png")).unwrap();
+    common::ok_in(
+        d,
+        &with(&["--alternate", "no-halo", "--stats", "--frames", "8"]),
+    );
+    let even = std::fs::read(d.join("a.png")).unwrap();
+    assert!(
+        even == default,
+        "an even count wrote a frame without the halo"
+    );
 }

@@ -577,6 +577,11 @@ pub fn render_with<T>(
         passes.extend(renderer.last_pass_times());
         last = Some(r);
     }
+    if view.alternate.is_some() && frames.max(1).is_multiple_of(2) {
+        // The picture is a default frame's, not the switched last one's (not timed).
+        bind_and_clear(&target);
+        renderer.draw(&camera, view.width, view.height, &settings)?;
+    }
     target.resolve();
     let rgba = read(&target)?;
     let r = last.context("no frame rendered")?;
