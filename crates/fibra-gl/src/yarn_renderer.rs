@@ -1222,16 +1222,19 @@ impl YarnRenderer {
             // over the same share of its samples, without llvmpipe's per-sample rasterization
             // of a pixel-thin triangle (most of the strips' cost on the distant glove:
             // BENCHMARKS.md). They write no depth. The caller's state comes back after.
-            let multisample = gl.is_enabled(glow::MULTISAMPLE);
-            let depth_writes = gl.get_parameter_i32(glow::DEPTH_WRITEMASK) != 0;
-            let blend_func = [
-                glow::BLEND_SRC_RGB,
-                glow::BLEND_DST_RGB,
-                glow::BLEND_SRC_ALPHA,
-                glow::BLEND_DST_ALPHA,
-            ]
-            .map(|e| gl.get_parameter_i32(e) as u32);
-            if what == Draw::HaloStrips {
+            let caller = (what == Draw::HaloStrips).then(|| {
+                let multisample = gl.is_enabled(glow::MULTISAMPLE);
+                let depth_writes = gl.get_parameter_i32(glow::DEPTH_WRITEMASK) != 0;
+                let blend_func = [
+                    glow::BLEND_SRC_RGB,
+                    glow::BLEND_DST_RGB,
+                    glow::BLEND_SRC_ALPHA,
+                    glow::BLEND_DST_ALPHA,
+                ]
+                .map(|e| gl.get_parameter_i32(e) as u32);
+                (multisample, depth_writes, blend_func)
+            });
+            if caller.is_some() {
                 gl.disable(glow::SAMPLE_ALPHA_TO_COVERAGE);
                 gl.disable(glow::MULTISAMPLE);
                 gl.enable(glow::BLEND);
@@ -1257,7 +1260,7 @@ impl YarnRenderer {
                 }
             }
             gl.disable(glow::SAMPLE_ALPHA_TO_COVERAGE);
-            if what == Draw::HaloStrips {
+            if let Some((multisample, depth_writes, blend_func)) = caller {
                 if multisample {
                     gl.enable(glow::MULTISAMPLE);
                 }

@@ -124,11 +124,11 @@ int samples_within_yarn(out float v_out) {
 #endif
 
 // The first share · |mask| samples of mask, rounded up or down at random (u ∈ [0, 1): the
-// expected count is share · |mask|), at least one where share > 0 and at_least_one (a halo
-// pixel already drawn with probability P).
-int some_samples(int mask, float share, float u, bool at_least_one) {
+// expected count is share · |mask|), at least one where share > 0 (a halo pixel already drawn
+// with probability P).
+int some_samples(int mask, float share, float u) {
     int keep = int(floor(clamp(share, 0.0, 1.0) * float(bitCount(mask)) + u));
-    keep = at_least_one && share > 0.0 ? max(keep, 1) : keep;
+    keep = share > 0.0 ? max(keep, 1) : keep;
     int out_mask = 0;
     for (int i = 0; i < sample_count(); i++) {
         bool take = (mask & (1 << i)) != 0 && bitCount(out_mask) < keep;
@@ -286,7 +286,7 @@ void main() {
     float u = float(hash_u32(pixel.x ^ hash_u32(pixel.y + 0x68e31da4u)) >> 8) * (1.0 / 16777216.0);
     if (astride) {
         // (A whole-yarn ribbon covers all of its samples within its radius: alpha 1.)
-        gl_SampleMask[0] = inside | some_samples(all_samples() & ~inside, halo_out, u, true);
+        gl_SampleMask[0] = inside | some_samples(all_samples() & ~inside, halo_out, u);
         alpha = 1.0;
     }
 #endif
