@@ -21,6 +21,16 @@ use glam::{Vec3, Vec4};
 /// Relative margin around each threshold within which a patch is left to the control stage.
 pub const MARGIN: f32 = 1e-3;
 
+/// Whether the sphere `c` (center, radius) lies wholly outside one of the frustum `planes`
+/// by more than `slack` past its radius: the control stage's frustum test (yarn.tesc.glsl)
+/// with `slack` 0.
+pub fn outside_frustum(planes: &[Vec4; 6], c: Vec4, slack: f32) -> bool {
+    let center = c.truncate();
+    planes
+        .iter()
+        .any(|p| p.truncate().dot(center) + p.w < -(c.w + slack))
+}
+
 /// What the lists are made from: the view and the decisions' settings.
 #[derive(Clone, Copy, Debug)]
 pub struct ListInputs {
@@ -58,12 +68,8 @@ impl PatchLists {
         for (i, c) in spheres.iter().enumerate() {
             let (center, radius) = (c.truncate(), c.w);
             // The frustum test of yarn.tesc.glsl, out only where surely out.
-            let slack = radius * (1.0 + MARGIN) + MARGIN * v.yarn_width;
-            if v.cull
-                && v.planes
-                    .iter()
-                    .any(|p| p.truncate().dot(center) + p.w < -slack)
-            {
+            let slack = MARGIN * (radius + v.yarn_width);
+            if v.cull && outside_frustum(&v.planes, *c, slack) {
                 continue;
             }
             let dist = (center - v.camera_position).length().max(1e-6);

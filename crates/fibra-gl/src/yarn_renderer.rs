@@ -10,7 +10,7 @@
 
 use crate::camera::Camera;
 use crate::coverage::PlyCoverage;
-use crate::patch_lists::{ListInputs, PatchLists};
+use crate::patch_lists::{outside_frustum, ListInputs, PatchLists};
 use crate::shadow::{LightView, ShadowMap, ShadowMapArray};
 use crate::yarn_block::{max_real_fibers_per_ply, YarnBlock, MAX_ISOLINES};
 use crate::yarn_data::{GpuControlPoint, YarnData};
@@ -378,8 +378,6 @@ pub struct YarnRenderer {
     patch_count: u32,
     /// Per patch: the bounding sphere the control stage culls with (center, radius).
     patch_spheres: Vec<glam::Vec4>,
-    /// Per patch: the vertices of its segment's two ends (for [`YarnRenderer::set_pose`]).
-    patch_ends: Vec<[u32; 2]>,
     /// Control points in the vertex buffer.
     vertex_count: usize,
     gpu_bytes: usize,
@@ -395,7 +393,8 @@ pub struct YarnRenderer {
     no_env_shadow: ShadowMapArray,
     /// The last draw's pass times, with [`RenderSettings::time_passes`].
     pass_times: std::cell::Cell<Option<PassTimes>>,
-    /// Each patch's four control points (the static index buffer's), for the patch lists.
+    /// Each patch's four control points (the static index buffer's), for the patch lists and
+    /// [`YarnRenderer::set_pose`].
     patch_indices: Vec<[u32; 4]>,
     /// The ambient table (a 1×1×1 open one until [`YarnRenderer::set_ambient_table`]).
     ambient_table: glow::Texture,
@@ -610,7 +609,6 @@ impl YarnRenderer {
                 block,
                 patch_count: data.patch_count(),
                 patch_spheres: patch_spheres(&data, &block),
-                patch_ends: data.indices.chunks(4).map(|p| [p[1], p[2]]).collect(),
                 vertex_count: data.vertices.len(),
                 bounds: data.bounds,
                 shadow: std::cell::RefCell::new(None),
@@ -653,9 +651,10 @@ impl YarnRenderer {
         self.bounds = bounds;
         let reach =
             3.0 * (self.block.ply_radius + self.block.ply_half_width) * self.block.yarn_scale;
-        for (sphere, p) in self.patch_spheres.iter_mut().zip(&self.patch_ends) {
-            let a = Vec3::from_array(vertices[p[0] as usize].position);
-            let b = Vec3::from_array(vertices[p[1] as usize].position);
+        for (sphere, p) in self.patch_spheres.iter_mut().zip(&self.patch_indices) {
+            // The segment's two ends: the patch's middle control points.
+            let a = Vec3::from_array(vertices[p[1] as usize].position);
+            let b = Vec3::from_array(vertices[p[2] as usize].position);
             *sphere = ((a + b) * 0.5).extend(0.5 * (b - a).length() + reach);
         }
         crate::check_gl_error(&self.gl, "moving the cloth")
@@ -669,11 +668,7 @@ impl YarnRenderer {
         let planes = Camera::frustum_planes(clip_from_world);
         self.patch_spheres
             .iter()
-            .filter(|c| {
-                planes
-                    .iter()
-                    .all(|p| p.truncate().dot(c.truncate()) + p.w >= -c.w)
-            })
+            .filter(|&&c| !outside_frustum(&planes, c, 0.0))
             .count() as u32
     }
 
@@ -793,7 +788,8 @@ impl YarnRenderer {
         } else {
             Vec::new()
         };
-        self.set_uniforms(&ViewUniforms::of_camera(camera, width, height), s)?;
+        let view = ViewUniforms::of_camera(camera, width, height);
+        self.set_uniforms(&view, s)?;
         self.set_shadow_uniforms(light.as_ref(), s)?;
         self.set_env_uniforms(s, &env_views)?;
         // The halo pass (render/yarn.tesc.glsl): with LOD off nothing stands for fibers it does
@@ -805,7 +801,7 @@ impl YarnRenderer {
         let maps = (light.is_some(), !env_views.is_empty());
         // Each pass over the patches it may draw (crate::patch_lists).
         let [main, ribbons, strips] = match s.patch_lists {
-            true => self.upload_patch_lists(camera, width, height, s, halo.is_some())?,
+            true => self.upload_patch_lists(&view, s, halo.is_some())?,
             false => [Patches::All; 3],
         };
         self.program.bind();
@@ -844,13 +840,10 @@ impl YarnRenderer {
     /// written into their buffers.
     fn upload_patch_lists(
         &self,
-        camera: &Camera,
-        width: u32,
-        height: u32,
+        view: &ViewUniforms,
         s: &RenderSettings,
         halo: bool,
     ) -> Result<[Patches; 3], GlError> {
-        let view = ViewUniforms::of_camera(camera, width, height);
         let b = &self.block;
         let inputs = ListInputs {
             planes: Camera::frustum_planes(view.clip_from_world),
