@@ -195,7 +195,7 @@ impl Alternate {
         }
     }
 
-    fn flag(self) -> &'static str {
+    fn label(self) -> &'static str {
         match self {
             Alternate::NoHalo => "no halo",
             Alternate::NoPatchLists => "no patch lists",
@@ -760,7 +760,7 @@ pub fn run(a: Args) -> Result<()> {
         {
             eprintln!(
                 "default frames against the two beside them with {}: median {:+.1} %, mean {:+.1} % ({n} frames)",
-                alt.flag(),
+                alt.label(),
                 median * 100.0,
                 mean * 100.0
             );
