@@ -90,6 +90,10 @@ pub struct RenderSettings {
     pub yarn_lod_px: f32,
     /// Target screen length of a fiber segment, pixels.
     pub segment_px: f32,
+    /// The most the yarn may turn within one segment, degrees (0: segments by screen length
+    /// alone). A patch whose Catmull-Rom chords turn by β gets at least ⌈β / this⌉ segments
+    /// (yarn.tesc.glsl): with one chord per patch a knit loop loses its bulge.
+    pub segment_bend_deg: f32,
     /// Fixed segments per isoline when > 0 (tests).
     pub forced_segments: u32,
     /// Real fibers per ply at most (the GPU's own limit applies too).
@@ -158,6 +162,7 @@ impl Default for RenderSettings {
             lod_width_px: 1.0,
             yarn_lod_px: 2.5,
             segment_px: 3.0,
+            segment_bend_deg: 30.0,
             forced_segments: 0,
             fibers_limit: MAX_ISOLINES,
             min_width_px: 0.0,
@@ -1099,6 +1104,7 @@ impl YarnRenderer {
         self.set("lod_width_px", s.lod_width_px)?;
         self.set("yarn_lod_px", s.yarn_lod_px)?;
         self.set("segment_px", s.segment_px)?;
+        self.set("segment_bend", s.segment_bend_deg.to_radians())?;
         self.set("forced_segments", s.forced_segments as i32)?;
         self.set("fibers_limit", s.fibers_limit as i32)?;
         self.set("z_step", self.z_step())?;

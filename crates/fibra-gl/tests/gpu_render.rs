@@ -804,3 +804,57 @@ fn passes_over_only_the_patches_they_may_draw_change_no_pixel() {
     // The halo's strips past cores were among what the lists chose.
     assert!(strips > 0, "no view had strips of halo past cores");
 }
+
+/// Segments follow the yarn's bends, not only its screen length (`segment_bend_deg`,
+/// yarn.tesc.glsl): on a closed ring of eight control points every patch turns by 45°, so
+/// with segments by length alone out of the picture (a huge `segment_px`: one per patch) a
+/// bend of at most 30° per segment draws two per patch, twice the primitives, and one of at
+/// most 50° draws one; a straight yarn gets no more segments for it.
+#[test]
+fn a_bending_yarn_gets_a_segment_per_bend_of_segment_bend() {
+    let Some((_ctx, gl)) = common::context() else {
+        return;
+    };
+    let ring: Vec<[f32; 3]> = (0..8)
+        .map(|i| {
+            let a = i as f32 * std::f32::consts::FRAC_PI_4;
+            [0.6 * a.cos(), 0.6 * a.sin(), 0.0]
+        })
+        .collect();
+    let ring = common::cloth(&[(true, &ring[..])], "cotton1", Some(0.05));
+    let straight = straight_cloth();
+    let size = FrameSize {
+        width: 160,
+        height: 120,
+        msaa: 4,
+    };
+    let prims = |cloth: &Cloth, bend: f32| {
+        let r = common::renderer(&gl, cloth);
+        let cam = framed(cloth, size, Framing::default());
+        // No hairs and LOD off (the same isolines at every setting). A fiber whose periods
+        // change kind shows or hides each segment by its start's kind, so where a segment
+        // ends moves a few of them: the counts agree to 1 %, not exactly.
+        let s = RenderSettings {
+            segment_px: 1000.0,
+            segment_bend_deg: bend,
+            show_hair: false,
+            lod: false,
+            ..RenderSettings::default()
+        };
+        render(&r, &cam, &s, size).1
+    };
+    let (ring_off, ring_30, ring_50) = (prims(&ring, 0.0), prims(&ring, 30.0), prims(&ring, 50.0));
+    let (straight_off, straight_30) = (prims(&straight, 0.0), prims(&straight, 30.0));
+    println!(
+        "ring: {ring_off} primitives by length alone, {ring_30} with 30° a segment, {ring_50} \
+         with 50°; straight: {straight_off} and {straight_30}"
+    );
+    assert!(ring_off > 0, "the ring is drawn");
+    let twice = ring_30 as f64 / (2 * ring_off) as f64;
+    assert!(
+        (twice - 1.0).abs() < 0.01,
+        "two segments per 45° patch: {twice:.4} of twice"
+    );
+    assert_eq!(ring_50, ring_off, "one segment per 45° patch");
+    assert_eq!(straight_30, straight_off, "a straight yarn has no bend");
+}

@@ -367,6 +367,7 @@ fn detail_and_light(ui: &mut egui::Ui, st: &mut RenderSettings) {
             .logarithmic(true)
             .text("segment px"),
     );
+    ui.add(egui::Slider::new(&mut st.segment_bend_deg, 0.0..=90.0).text("segment bend ° (0: off)"));
     // The classic light's direction only: an environment replaces that light (its lights come
     // from the image, turned by the rotation slider), so the field would change nothing.
     if st.environment.is_none() {

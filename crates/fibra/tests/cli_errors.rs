@@ -212,6 +212,28 @@ fn a_lone_unusable_curve_is_an_error_naming_the_model() {
 }
 
 #[test]
+fn bad_segment_bends_give_one_line_errors_and_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for bend in ["181", "-30", "NaN", "inf"] {
+        let args = [
+            "render",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "-o",
+            "a.png",
+            "--segment-bend",
+            bend,
+        ];
+        let out = run_in(d, &args);
+        assert_one_line_error(&out, bend, &["--segment-bend"]);
+        assert!(entries(d).is_empty(), "{bend}: {:?}", entries(d));
+    }
+}
+
+#[test]
 fn alternate_compares_the_frames_of_a_still_and_refuses_anything_else() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

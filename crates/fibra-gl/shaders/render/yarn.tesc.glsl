@@ -18,6 +18,7 @@ patch out float tc_yarn_level; // 1: the line is the yarn's center (a whole-yarn
 uniform bool cull_enabled;
 uniform float yarn_lod_px;       // a yarn narrower than this is one ribbon (0: never)
 uniform float segment_px;        // target screen length of one fiber segment
+uniform float segment_bend;      // > 0: the most the yarn turns within one segment, radians
 uniform int forced_segments;     // > 0: fixed segments per isoline (tests)
 uniform float z_step;            // finest sample spacing along the yarn, yarn units
 
@@ -59,7 +60,19 @@ void main() {
     float len_px = length(p2 - p1) * px_per_unit;
     float len_yarn = abs(v_position_z[2].w - v_position_z[1].w);
     int finest = max(1, int(ceil(len_yarn / z_step)));
-    int segments = forced_segments > 0 ? forced_segments : clamp(int(ceil(len_px / segment_px)), 1, min(finest, MAX_SEGMENTS));
+    // Segments by screen length, and where the yarn bends at least one per segment_bend of the
+    // turn between the patch's end tangents (estimated from its Catmull-Rom chords): with one
+    // segment per patch a knit loop is drawn as its control polygon, inside the curve the exact
+    // pass draws (the glove's patches turn by 45° at the median). Measured against the exact
+    // pass: the glove's middle view +3.4 % luminance with segments by length alone, +1.1 %
+    // with 30° (FIDELITY.md, ninth pass).
+    vec3 chord_a = p2 - v_position_z[0].xyz;
+    vec3 chord_b = v_position_z[3].xyz - p1;
+    float chords = length(chord_a) * length(chord_b);
+    float bend = acos(chords > 0.0 ? clamp(dot(chord_a, chord_b) / chords, -1.0, 1.0) : 1.0);
+    int by_length = int(ceil(len_px / segment_px));
+    int by_bend = segment_bend > 0.0 ? int(ceil(bend / segment_bend)) : 1;
+    int segments = forced_segments > 0 ? forced_segments : clamp(max(by_length, by_bend), 1, min(finest, MAX_SEGMENTS));
 #ifdef FIBRA_HALO_PASS
     // The halo pass (yarn.geom.glsl, BENCHMARKS.md), in two draws of a program each
     // (HALO_PART). Part 1: the whole-yarn ribbons, widened for their halo (the main pass leaves

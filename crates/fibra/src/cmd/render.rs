@@ -129,9 +129,10 @@ pub struct ViewArgs {
     #[arg(long)]
     pub pass_times: bool,
     /// With `--frames N` (7 or more) and `--stats`: draw every second frame with this switch
-    /// (no-halo: without the halo pass; no-patch-lists: each pass over every patch) and print
-    /// how much longer the other frames take than their neighbours with it (median and mean
-    /// of the ratios): a comparison inside one process, whatever else loads the machine.
+    /// (no-halo: without the halo pass; no-patch-lists: each pass over every patch;
+    /// no-segment-bend: segments by screen length alone) and print how much longer the other
+    /// frames take than their neighbours with it (median and mean of the ratios): a
+    /// comparison inside one process, whatever else loads the machine.
     #[arg(long, value_enum)]
     pub alternate: Option<Alternate>,
     /// Colour fibers by type (core, regular, loop, hair), by ply or by level of detail.
@@ -149,6 +150,15 @@ pub struct ViewArgs {
     /// Target screen length of one fiber segment, pixels (the tessellation's segment count).
     #[arg(long, default_value_t = 3.0)]
     pub segment_px: f32,
+    /// The most the yarn may turn within one segment, degrees: a bending patch gets at least
+    /// one segment per this much of its turn (0: segments by screen length alone).
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        value_name = "DEG",
+        allow_negative_numbers = true
+    )]
+    pub segment_bend: f32,
     /// Fiber material (`--pbr` and the path tracer): longitudinal roughness β_m in [0.01, 1]
     /// (default: the yarn's measured value, fibra-model `material`).
     #[arg(long, value_name = "BETA_M")]
@@ -180,25 +190,31 @@ pub struct ViewArgs {
     pub no_ambient: bool,
 }
 
-/// A switch `--alternate` turns on every second frame.
+/// What every second frame goes without (`--alternate no-halo`, …).
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Alternate {
-    NoHalo,
-    NoPatchLists,
+    #[value(name = "no-halo")]
+    Halo,
+    #[value(name = "no-patch-lists")]
+    PatchLists,
+    #[value(name = "no-segment-bend")]
+    SegmentBend,
 }
 
 impl Alternate {
     fn apply(self, s: &mut RenderSettings) {
         match self {
-            Alternate::NoHalo => s.halo_pass = false,
-            Alternate::NoPatchLists => s.patch_lists = false,
+            Alternate::Halo => s.halo_pass = false,
+            Alternate::PatchLists => s.patch_lists = false,
+            Alternate::SegmentBend => s.segment_bend_deg = 0.0,
         }
     }
 
     fn label(self) -> &'static str {
         match self {
-            Alternate::NoHalo => "no halo",
-            Alternate::NoPatchLists => "no patch lists",
+            Alternate::Halo => "no halo",
+            Alternate::SegmentBend => "no bend segments",
+            Alternate::PatchLists => "no patch lists",
         }
     }
 }
@@ -341,6 +357,7 @@ impl ViewArgs {
             lod_width_px: self.lod_px,
             yarn_lod_px: self.yarn_lod_px,
             segment_px: self.segment_px,
+            segment_bend_deg: self.segment_bend,
             color_mode: match self.color_by {
                 ColorBy::Yarn => 0,
                 ColorBy::Type => 1,
@@ -389,6 +406,12 @@ impl ViewArgs {
             bail!(
                 "--segment-px must be a number >= 0.5, got {}",
                 self.segment_px
+            );
+        }
+        if !(self.segment_bend >= 0.0 && self.segment_bend <= 180.0) {
+            bail!(
+                "--segment-bend must be between 0 (off) and 180 degrees, got {}",
+                self.segment_bend
             );
         }
         if !(self.lod_px.is_finite() && self.lod_px > 0.0) {
@@ -716,7 +739,7 @@ pub fn run(a: Args) -> Result<()> {
         if !a.stats || frames < 7 {
             bail!("--alternate compares frames: it needs --stats and --frames 7 or more");
         }
-        if alt == Alternate::NoHalo && (a.view.no_halo || a.view.no_lod) {
+        if alt == Alternate::Halo && (a.view.no_halo || a.view.no_lod) {
             bail!("--alternate no-halo needs the halo (not --no-halo or --no-lod)");
         }
     }
