@@ -5,7 +5,8 @@
 //! The control stage (`render/yarn.tesc.glsl`) decides per patch what it draws: nothing out of
 //! the frustum; in the main pass fibers and cores, or with a halo pass none of a yarn drawn as
 //! one ribbon (narrower than `yarn_lod_px`); in the halo pass's first part those whole-yarn
-//! ribbons, in its second the strips past cores where λ < 1 at the patch's farthest point. A
+//! ribbons, in its second the strips past cores where the halo has a weight at the patch's
+//! farthest point (λ < 1, or a fiber under 2 ω_LoD where some fibers are never real). A
 //! patch that draws nothing still costs its four vertices and its control stage (on llvmpipe
 //! about 4 % of the sweater's main pass for each pass over all of its 142,623 patches:
 //! BENCHMARKS.md), and every pass went over every patch. [`PatchLists::classify`] makes the
@@ -44,6 +45,9 @@ pub struct ListInputs {
     pub halo: bool,
     /// Whether the strips past cores reach anywhere (`yarn_halo_reach > 0`).
     pub strips: bool,
+    /// Whether some fibers are never real (the isolines' cap): their flyaways are the strips'
+    /// at every λ (`fibers_capped` in yarn_common.glsl).
+    pub capped: bool,
     pub yarn_lod_px: f32,
     pub lod_width_px: f32,
     /// The whole yarn's width (world units) and a fiber's.
@@ -91,7 +95,13 @@ impl PatchLists {
             // λ < 1 at the farthest point: a fiber narrower than lod_width_px there (seed §15,
             // lod_lambda in yarn_common.glsl).
             let w_fiber_far = v.fiber_width * v.pixels_per_unit_at_1 / (dist + radius);
-            if v.strips && maybe_cores && v.lod && w_fiber_far < v.lod_width_px * (1.0 + MARGIN) {
+            // strip_halo_weight_at > 0 there: λ < 1, or capped fibers narrower than 2 ω_LoD.
+            let reach = if v.capped { 2.0 } else { 1.0 };
+            if v.strips
+                && maybe_cores
+                && v.lod
+                && w_fiber_far < reach * v.lod_width_px * (1.0 + MARGIN)
+            {
                 lists.strips.push(i);
             }
         }
@@ -113,6 +123,7 @@ mod tests {
             lod: true,
             halo: true,
             strips: true,
+            capped: false,
             yarn_lod_px: 2.5,
             lod_width_px: 1.0,
             yarn_width: 0.01,
@@ -147,6 +158,19 @@ mod tests {
         );
         assert_eq!(no_lod.main, vec![0, 1, 2, 3]);
         assert!(no_lod.ribbons.is_empty() && no_lod.strips.is_empty());
+    }
+
+    #[test]
+    fn capped_fibers_keep_the_strips_out_to_twice_the_lod_width() {
+        // Fibers 0.5, 1.5 and 3 px wide: with every fiber real the strips stop at λ = 1 (one
+        // pixel); with some never real (capped) they reach fibers under two pixels.
+        let spheres = [1.0, 1.0 / 3.0, 1.0 / 6.0].map(|z| Vec4::new(0.0, 0.0, -z, 0.0));
+        assert_eq!(PatchLists::classify(&spheres, &inputs()).strips, vec![0]);
+        let capped = ListInputs {
+            capped: true,
+            ..inputs()
+        };
+        assert_eq!(PatchLists::classify(&spheres, &capped).strips, vec![0, 1]);
     }
 
     #[test]

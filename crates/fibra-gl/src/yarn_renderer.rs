@@ -858,6 +858,8 @@ impl YarnRenderer {
             lod: s.lod,
             halo,
             strips: self.coverage.yarn_halo_reach > 0.0,
+            capped: max_real_fibers_per_ply(b.ply_count, b.fibers_per_ply).min(s.fibers_limit)
+                < b.fibers_per_ply,
             yarn_lod_px: s.yarn_lod_px,
             lod_width_px: s.lod_width_px,
             yarn_width: 2.0 * b.yarn_half_width * b.yarn_scale,

@@ -109,13 +109,17 @@ void main() {
     }
     float lambda = te[0].lambda;
 #ifdef FIBRA_HALO_PASS
-    // Past cores, each end's own λ: a segment whose ends both draw every fiber has no halo.
+    // Past cores, each end's own λ and halo weight: a segment whose ends both have none (every
+    // fiber drawn, or capped fibers too wide for the halo) has no halo.
     bool band = HALO_PART == 2;
     float halo_lambda[2];
+    float strip_weights[2];
     for (int i = 0; i < 2; i++) {
-        halo_lambda[i] = band ? lod_lambda_at(length(camera_position - te[i].position)) : lambda;
+        float d = length(camera_position - te[i].position);
+        halo_lambda[i] = band ? lod_lambda_at(d) : lambda;
+        strip_weights[i] = band ? strip_halo_weight_at(d) : 0.0;
     }
-    if (band && min(halo_lambda[0], halo_lambda[1]) >= 1.0) {
+    if (band && max(strip_weights[0], strip_weights[1]) <= 0.0) {
         return;
     }
 #endif
@@ -181,9 +185,11 @@ void main() {
     }
 #ifdef FIBRA_HALO_PAST_CORES
     // Past cores, the whole yarn's halo of the fibers they do not draw: its level at the share
-    // drawn, weighed by 1 − λ² as core_alpha weighs the ply's (yarn.frag.glsl). (Drawn with
-    // MSAA, a strip's pixels kept at least one sample each where they showed a flyaway, and a
-    // fitted 0.7 made up for it: FIDELITY.md, sixth and seventh passes.)
+    // drawn, which already leaves out the flyaways of the real fibers drawn, so weighed by 1
+    // (strip_halo_weight_at; it was weighed by 1 − λ² as well, which counted the drawn fibers
+    // twice: FIDELITY.md, ninth pass), and past λ = 1 the capped fibers' halo fading out.
+    // (Drawn with MSAA, a strip's pixels kept at least one sample each where they showed a
+    // flyaway, and a fitted 0.7 made up for it: FIDELITY.md, sixth and seventh passes.)
     // Each strip reaches a pixel past the halo (STRIP_PAD_PX), so that every pixel the halo
     // overlaps from outside has its center on the strip: the fragment stage takes its share of
     // the pixel (strip_halo_alpha), v past 1 in yarn radii as on a ribbon. A pixel astride the
@@ -193,7 +199,7 @@ void main() {
         for (int i = 0; i < 2; i++) {
             float h = half_ws[i];
             float pad = STRIP_PAD_PX * length(camera_position - te[i].position) / pixels_per_unit_at_1;
-            emit_halo_weight = 1.0 - halo_lambda[i] * halo_lambda[i];
+            emit_halo_weight = strip_weights[i];
             emit_halo_level = halo_level_of(halo_lambda[i]);
             // The inner vertex (at the yarn's radius) and the outer, lit alike, as the yarn's
             // edge.

@@ -77,14 +77,16 @@ void main() {
     // The halo pass (yarn.geom.glsl, BENCHMARKS.md), in two draws of a program each
     // (HALO_PART). Part 1: the whole-yarn ribbons, widened for their halo (the main pass leaves
     // them to it). Part 2: the yarn's center where its cores stand for fibers they do not draw
-    // (λ < 1 at the patch's farthest point; the geometry stage weighs each segment's ends), for
+    // (a halo weight at the patch's farthest point: λ < 1 there, or capped fibers narrower than
+    // 2 ω_LoD, yarn_common.glsl strip_halo_weight_at; the geometry stage weighs each segment's
+    // ends), for
     // the strips of halo past its radius, in segments HALO_SEGMENT_SCALE times longer than the
     // fibers': their inner edge is the yarn's ragged outline, not an edge of theirs, and
     // llvmpipe's cost is mostly per triangle. Either way the line is the yarn's center.
     if (HALO_PART == 1) {
         isolines = yarn_level ? 1 : 0;
     } else {
-        isolines = !yarn_level && yarn_halo_reach > 0.0 && lod_lambda_at(dist + radius) < 1.0 ? 1 : 0;
+        isolines = !yarn_level && yarn_halo_reach > 0.0 && strip_halo_weight_at(dist + radius) > 0.0 ? 1 : 0;
         if (forced_segments <= 0) {
             segments = clamp(int(ceil(len_px / (HALO_SEGMENT_SCALE * segment_px))), 1, min(finest, MAX_SEGMENTS));
         }

@@ -172,6 +172,26 @@ float halo_level_at(int level, float ax) {
     return f < 0.0 ? a : mix(a, b, w);
 }
 
+// Whether some fibers of a ply are never real, even at λ = 1: the isolines' cap (MAX_ISOLINES,
+// fibers_limit) leaves them to the core, whose texture holds them but not their flyaways past
+// the yarn (cotton1 draws 20 of its 75 per ply). Their halo is drawn at every distance
+// (yarn.tesc.glsl, src/patch_lists.rs `capped`).
+bool fibers_capped() {
+    return lod_fiber_count(1.0) < float(yarn.fibers_per_ply);
+}
+
+// The weight of the halo past cores at `dist`: 1 where λ < 1 (the fibers not drawn there), and
+// for capped fibers past λ = 1 falling to 0 where a fiber is twice ω_LoD wide: there the
+// halo's cells (a fiber's diameter across, yarn.frag.glsl sparse_alpha) are slabs of several
+// pixels where the exact fibers are hairs one can follow (looked at: the trellis at 640×480).
+float strip_halo_weight_at(float dist) {
+    float w_fiber = 2.0 * yarn.fiber_radius * pixels_per_unit_at_1 / max(dist, 1e-6);
+    if (!lod_enabled || w_fiber < lod_width_px) {
+        return lod_enabled ? 1.0 : 0.0;
+    }
+    return fibers_capped() ? clamp(2.0 - w_fiber / lod_width_px, 0.0, 1.0) : 0.0;
+}
+
 // The halo level (0 … HALO_LEVELS − 1, real) where the share of the real fibers drawn at λ
 // is: the rows the halo pass reads between.
 float halo_level_of(float lambda) {
