@@ -809,7 +809,8 @@ fn passes_over_only_the_patches_they_may_draw_change_no_pixel() {
 /// yarn.tesc.glsl): on a closed ring of eight control points every patch turns by 45°, so
 /// with segments by length alone out of the picture (a huge `segment_px`: one per patch) a
 /// bend of at most 30° per segment draws two per patch, twice the primitives, and one of at
-/// most 50° draws one; a straight yarn gets no more segments for it.
+/// most 50° draws one; a straight yarn gets no more segments for it, nor does a patch under a
+/// pixel long.
 #[test]
 fn a_bending_yarn_gets_a_segment_per_bend_of_segment_bend() {
     let Some((_ctx, gl)) = common::context() else {
@@ -828,9 +829,16 @@ fn a_bending_yarn_gets_a_segment_per_bend_of_segment_bend() {
         height: 120,
         msaa: 4,
     };
-    let prims = |cloth: &Cloth, bend: f32| {
+    let prims_at = |cloth: &Cloth, bend: f32, zoom: f32| {
         let r = common::renderer(&gl, cloth);
-        let cam = framed(cloth, size, Framing::default());
+        let cam = framed(
+            cloth,
+            size,
+            Framing {
+                zoom,
+                ..Default::default()
+            },
+        );
         // No hairs and LOD off (the same isolines at every setting). A fiber whose periods
         // change kind shows or hides each segment by its start's kind, so where a segment
         // ends moves a few of them: the counts agree to 1 %, not exactly.
@@ -843,6 +851,7 @@ fn a_bending_yarn_gets_a_segment_per_bend_of_segment_bend() {
         };
         render(&r, &cam, &s, size).1
     };
+    let prims = |cloth: &Cloth, bend: f32| prims_at(cloth, bend, 1.0);
     let (ring_off, ring_30, ring_50) = (prims(&ring, 0.0), prims(&ring, 30.0), prims(&ring, 50.0));
     let (straight_off, straight_30) = (prims(&straight, 0.0), prims(&straight, 30.0));
     println!(
@@ -857,4 +866,9 @@ fn a_bending_yarn_gets_a_segment_per_bend_of_segment_bend() {
     );
     assert_eq!(ring_50, ring_off, "one segment per 45° patch");
     assert_eq!(straight_30, straight_off, "a straight yarn has no bend");
+    // Sixty times as far a patch is under a pixel long: no segment more (at most one a pixel).
+    let (far_off, far_30) = (prims_at(&ring, 0.0, 60.0), prims_at(&ring, 30.0, 60.0));
+    println!("the ring 60 times as far: {far_off} and {far_30}");
+    assert!(far_off > 0, "the far ring is drawn");
+    assert_eq!(far_30, far_off, "a sub-pixel patch keeps one segment");
 }

@@ -61,17 +61,19 @@ void main() {
     float len_yarn = abs(v_position_z[2].w - v_position_z[1].w);
     int finest = max(1, int(ceil(len_yarn / z_step)));
     // Segments by screen length, and where the yarn bends at least one per segment_bend of the
-    // turn between the patch's end tangents (estimated from its Catmull-Rom chords): with one
-    // segment per patch a knit loop is drawn as its control polygon, inside the curve the exact
-    // pass draws (the glove's patches turn by 45° at the median). Measured against the exact
-    // pass: the glove's middle view +3.4 % luminance with segments by length alone, +1.1 %
-    // with 30° (FIDELITY.md, ninth pass).
+    // turn between the patch's end tangents (estimated from its Catmull-Rom chords), up to one
+    // per pixel of the patch: with one segment per patch a knit loop is drawn as its control
+    // polygon, inside the curve the exact pass draws (the glove's patches turn by 45° at the
+    // median). Measured against the exact pass: the glove's middle view +3.4 % luminance with
+    // segments by length alone, +1.1 % with 30°. Sub-pixel patches get no more: at the far
+    // views that doubled the segments and cost +27 to +31 % of the frame, for the glove's far
+    // view +2.0 % → +0.5 % (FIDELITY.md, ninth pass).
     vec3 chord_a = p2 - v_position_z[0].xyz;
     vec3 chord_b = v_position_z[3].xyz - p1;
     float chords = length(chord_a) * length(chord_b);
     float bend = acos(chords > 0.0 ? clamp(dot(chord_a, chord_b) / chords, -1.0, 1.0) : 1.0);
     int by_length = int(ceil(len_px / segment_px));
-    int by_bend = segment_bend > 0.0 ? int(ceil(bend / segment_bend)) : 1;
+    int by_bend = segment_bend > 0.0 ? min(int(ceil(bend / segment_bend)), int(ceil(len_px))) : 1;
     int segments = forced_segments > 0 ? forced_segments : clamp(max(by_length, by_bend), 1, min(finest, MAX_SEGMENTS));
 #ifdef FIBRA_HALO_PASS
     // The halo pass (yarn.geom.glsl, BENCHMARKS.md), in two draws of a program each
