@@ -20,7 +20,9 @@
 # apart as two equally true pictures can be, so every real-time result is also reported as a
 # ratio to it (1 is as close as possible; the goal is <= 1.25). Next to it: the mean linear
 # luminance and the covered fraction of pixels (a channel more than 8/255 off the background)
-# of the real-time picture, relative to the exact one's (fibra compare --stats). The swatch also gets the path tracer's
+# of the real-time picture, relative to the exact one's (fibra compare --stats), and the same of
+# the second exact draw (lum_s2_pct, cover_s2_pct: how far the seed alone moves them; a single
+# yarn's covered fraction moves by up to 5 %). The swatch also gets the path tracer's
 # components: diffuse BSDF with direct light only (--max-depth 2), diffuse with multiple
 # scattering, and hair.
 #
@@ -86,7 +88,7 @@ COLORS="$OUT/colors.txt"
 echo "0.78 0.33 0.18" > "$COLORS"
 VIEW=(--width "$W" --height "$H" --colors "$COLORS")
 RESULTS="$OUT/results.tsv"
-printf 'scene\tsegs_lod\tsegs_nolod\tcut\tsegs_exact\tflip_rt_exact\tflip_nolod_exact\tlod_delta\tflip_nocore_exact\tsegs_fiberlod\tflip_fiberlod_exact\tflip_pt_exact\tflip_pt_rt\tflip_pt_rtpbr\tsecs_exact\tsecs_pt\tfloor\tratio\tratio_nolod\tlum_exact\tlum_rt_pct\tcover_exact\tcover_rt_pct\n' > "$RESULTS"
+printf 'scene\tsegs_lod\tsegs_nolod\tcut\tsegs_exact\tflip_rt_exact\tflip_nolod_exact\tlod_delta\tflip_nocore_exact\tsegs_fiberlod\tflip_fiberlod_exact\tflip_pt_exact\tflip_pt_rt\tflip_pt_rtpbr\tsecs_exact\tsecs_pt\tfloor\tratio\tratio_nolod\tlum_exact\tlum_rt_pct\tcover_exact\tcover_rt_pct\tlum_s2_pct\tcover_s2_pct\n' > "$RESULTS"
 
 flip() { "$FIBRA" compare "$1" "$2" ${3:+-o "$3"} 2>/dev/null; }
 segments() { sed -n 's/.*fiber segments generated \([0-9]*\).*/\1/p' "$1"; }
@@ -141,12 +143,18 @@ scene() {
     read -r _ lum_x lum_p cov_x cov_p <<< "$st"
     lum_p=$(awk -v a="$lum_p" -v b="$lum_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
     cov_p=$(awk -v a="$cov_p" -v b="$cov_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
+    # The seed's own share: the second exact draw's luminance and covered fraction against the
+    # first's (a real-time result cannot be expected closer than that).
+    local lum_s cov_s
+    read -r _ _ lum_s _ cov_s <<< "$("$FIBRA" compare --stats "$d/exact.png" "$d/exact_s2.png" 2>/dev/null)"
+    lum_s=$(awk -v a="$lum_s" -v b="$lum_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
+    cov_s=$(awk -v a="$cov_s" -v b="$cov_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
     local cut delta
     cut=$(awk -v a="$sn" -v b="$sl" 'BEGIN { printf "%.1f", (b > 0 ? a / b : 0) }')
     delta=$(awk -v a="$fr" -v b="$fn" 'BEGIN { printf "%+.4f", a - b }')
-    printf '%s\t%s\t%s\t%s\t%s\t%.4f\t%.4f\t%s\t%.4f\t%s\t%.4f\t%s\t%s\t%s\t%s\t%s\t%.4f\t%s\t%s\t%.4f\t%s\t%.4f\t%s\n' "$name" "$sl" "$sn" \
+    printf '%s\t%s\t%s\t%s\t%s\t%.4f\t%.4f\t%s\t%.4f\t%s\t%.4f\t%s\t%s\t%s\t%s\t%s\t%.4f\t%s\t%s\t%.4f\t%s\t%.4f\t%s\t%s\t%s\n' "$name" "$sl" "$sn" \
         "$cut" "$sx" "$fr" "$fn" "$delta" "$fc" "$sf" "$ff" "$fpe" "$fpr" "$fpp" "$se" "$sp" \
-        "$floor" "$ratio" "$ratio_n" "$lum_x" "$lum_p" "$cov_x" "$cov_p" >> "$RESULTS"
+        "$floor" "$ratio" "$ratio_n" "$lum_x" "$lum_p" "$cov_x" "$cov_p" "$lum_s" "$cov_s" >> "$RESULTS"
 }
 
 # The path tracer's components on one scene: what each costs against the exact reference.

@@ -4,9 +4,10 @@
 //! `fibra compare --stats` (mean linear luminance; fraction of pixels off the background).
 //!
 //! A 4×3 knit swatch at 160×120 from half the framing distance (fibers partly real) to four
-//! times it (whole-yarn ribbons). Issue 8 asks for 2 % on both, and both are held to it: the
-//! renderer reaches −0.5, −0.2, −0.7 and +0.3 % in luminance and +0.7, +0.4, −1.3 and +0.8 % in
-//! covered fraction at ½×, 1×, 2× and 4× the framing distance. The first LOD renderer was 22 %
+//! times it (whole-yarn ribbons), and the fidelity suite's three trellis views (shared data).
+//! Issue 8 asks for 2 % on both, and both are held to it: the swatch reaches −1.1, −1.3, −0.5
+//! and +0.4 % in luminance and +0.8, −0.7, +0.2 and +1.5 % in covered fraction at ½×, 1×, 2×
+//! and 4× the framing distance (FIDELITY.md, ninth pass). The first LOD renderer was 22 %
 //! short in coverage and 14 % in luminance at the framed view; without the flyaways' sparse
 //! halo beyond the cores and the whole-yarn ribbons the covered fraction was −0.1, −2.2, −3.2
 //! and −2.3 %, and with the halo but the pixels astride a widened ribbon's edge shaded as halo
@@ -87,4 +88,62 @@ fn without_the_halo_distant_cloth_covers_fewer_pixels() {
     let [_, _, _, bare, halo] = stats(d, "bare.png", "halo.png");
     println!("covered: {halo:.4} with the halo, {bare:.4} without");
     assert!(halo > 1.01 * bare, "{halo} {bare}");
+}
+
+/// The same on a real yarn-level model at the fidelity suite's three trellis views
+/// (`scripts/fidelity.sh --ci`: 160×120, one colour; the yarn 40 px, 12 px wide and the whole
+/// model), where the close view draws every fiber the isolines hold and the capped ones' halo
+/// (FIDELITY.md, ninth pass: −1.3, −1.9, +0.5 % in luminance and −0.6, −0.6, +0.4 % in
+/// covered fraction; the close view was −2.2 / −1.2 % before the capped fibers' halo).
+#[test]
+fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_on_the_trellis() {
+    let Some(model) = fibra_testdata::data_file("bcc/openwork_trellis_pattern.bcc") else {
+        return;
+    };
+    let model = model.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("colors.txt"), "0.78 0.33 0.18\n").unwrap();
+    let view = [
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--colors",
+        "colors.txt",
+    ];
+    let mut failures = Vec::new();
+    for (name, zoom) in [("close", "0.0329"), ("middle", "0.1096"), ("far", "1")] {
+        let mut rt = vec!["render", model, "-o", "rt.png", "--zoom", zoom];
+        rt.extend(view);
+        ok_in(d, &rt);
+        let mut ex = vec![
+            "reference",
+            "--exact",
+            model,
+            "-o",
+            "ex.png",
+            "--zoom",
+            zoom,
+        ];
+        ex.extend(view);
+        ok_in(d, &ex);
+        let [flip, lx, lr, cx, cr] = stats(d, "ex.png", "rt.png");
+        let (dl, dc) = (lr / lx - 1.0, cr / cx - 1.0);
+        println!(
+            "trellis {name}: FLIP {flip:.4}, luminance {lr:.4} vs {lx:.4} ({:+.2} %), covered \
+             {cr:.4} vs {cx:.4} ({:+.2} %)",
+            100.0 * dl,
+            100.0 * dc
+        );
+        assert!(cx > 0.1, "the trellis is drawn at the {name} view");
+        if dl.abs() > LUMINANCE_TOLERANCE || dc.abs() > COVERAGE_TOLERANCE {
+            failures.push(format!(
+                "{name}: luminance {:+.2} %, coverage {:+.2} %",
+                100.0 * dl,
+                100.0 * dc
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
 }
