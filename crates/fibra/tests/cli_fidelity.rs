@@ -32,44 +32,64 @@ fn stats(dir: &std::path::Path, reference: &str, test: &str) -> [f64; 5] {
     [v[0], v[1], v[2], v[3], v[4]]
 }
 
-#[test]
-fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_at_every_distance() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
-    sample_knit(d, "k.bcc", 4, 3);
+/// Render `model` in real time and exactly at each `(name, zoom)` with `view`, print the
+/// figures and return those views whose luminance or covered fraction is off by more than the
+/// tolerances; the exact picture must cover more than `min_cover` (it is drawn).
+fn views_off_the_exact_fibers(
+    d: &std::path::Path,
+    model: &str,
+    view: &[&str],
+    zooms: &[(&str, &str)],
+    min_cover: f64,
+) -> Vec<String> {
     let mut failures = Vec::new();
-    for zoom in ["0.5", "1", "2", "4"] {
-        let mut rt = vec!["render", "k.bcc", "-o", "rt.png", "--zoom", zoom];
-        rt.extend(VIEW);
+    for &(name, zoom) in zooms {
+        let mut rt = vec!["render", model, "-o", "rt.png", "--zoom", zoom];
+        rt.extend(view);
         ok_in(d, &rt);
         let mut ex = vec![
             "reference",
             "--exact",
-            "k.bcc",
+            model,
             "-o",
             "ex.png",
             "--zoom",
             zoom,
         ];
-        ex.extend(VIEW);
+        ex.extend(view);
         ok_in(d, &ex);
         let [flip, lx, lr, cx, cr] = stats(d, "ex.png", "rt.png");
         let (dl, dc) = (lr / lx - 1.0, cr / cx - 1.0);
         println!(
-            "zoom {zoom}: FLIP {flip:.4}, luminance {lr:.4} vs {lx:.4} ({:+.1} %), covered \
-             {cr:.4} vs {cx:.4} ({:+.1} %)",
+            "{name}: FLIP {flip:.4}, luminance {lr:.4} vs {lx:.4} ({:+.2} %), covered \
+             {cr:.4} vs {cx:.4} ({:+.2} %)",
             100.0 * dl,
             100.0 * dc
         );
-        assert!(cx > 0.01, "the swatch is drawn at zoom {zoom}");
+        assert!(cx > min_cover, "{model} is drawn at {name}");
         if dl.abs() > LUMINANCE_TOLERANCE || dc.abs() > COVERAGE_TOLERANCE {
             failures.push(format!(
-                "zoom {zoom}: luminance {:+.1} %, coverage {:+.1} %",
+                "{name}: luminance {:+.2} %, coverage {:+.2} %",
                 100.0 * dl,
                 100.0 * dc
             ));
         }
     }
+    failures
+}
+
+#[test]
+fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_at_every_distance() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    sample_knit(d, "k.bcc", 4, 3);
+    let zooms = [
+        ("zoom 0.5", "0.5"),
+        ("zoom 1", "1"),
+        ("zoom 2", "2"),
+        ("zoom 4", "4"),
+    ];
+    let failures = views_off_the_exact_fibers(d, "k.bcc", &VIEW, &zooms, 0.01);
     assert!(failures.is_empty(), "{failures:?}");
 }
 
@@ -112,38 +132,11 @@ fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_on_the_trellis() 
         "--colors",
         "colors.txt",
     ];
-    let mut failures = Vec::new();
-    for (name, zoom) in [("close", "0.0329"), ("middle", "0.1096"), ("far", "1")] {
-        let mut rt = vec!["render", model, "-o", "rt.png", "--zoom", zoom];
-        rt.extend(view);
-        ok_in(d, &rt);
-        let mut ex = vec![
-            "reference",
-            "--exact",
-            model,
-            "-o",
-            "ex.png",
-            "--zoom",
-            zoom,
-        ];
-        ex.extend(view);
-        ok_in(d, &ex);
-        let [flip, lx, lr, cx, cr] = stats(d, "ex.png", "rt.png");
-        let (dl, dc) = (lr / lx - 1.0, cr / cx - 1.0);
-        println!(
-            "trellis {name}: FLIP {flip:.4}, luminance {lr:.4} vs {lx:.4} ({:+.2} %), covered \
-             {cr:.4} vs {cx:.4} ({:+.2} %)",
-            100.0 * dl,
-            100.0 * dc
-        );
-        assert!(cx > 0.1, "the trellis is drawn at the {name} view");
-        if dl.abs() > LUMINANCE_TOLERANCE || dc.abs() > COVERAGE_TOLERANCE {
-            failures.push(format!(
-                "{name}: luminance {:+.2} %, coverage {:+.2} %",
-                100.0 * dl,
-                100.0 * dc
-            ));
-        }
-    }
+    let zooms = [
+        ("trellis close", "0.0329"),
+        ("trellis middle", "0.1096"),
+        ("trellis far", "1"),
+    ];
+    let failures = views_off_the_exact_fibers(d, model, &view, &zooms, 0.1);
     assert!(failures.is_empty(), "{failures:?}");
 }
