@@ -52,6 +52,10 @@ pub const HALO_SPAN: f32 = 2.0;
 /// when the first l/(HALO_LEVELS − 1) of each ply's real fibers are (outermost first, as the
 /// tessellation draws them; they draw their own flyaways).
 pub const HALO_LEVELS: usize = 5;
+/// How wide a fiber may be, in ω_LoD, for the halo of the fibers the isolines' cap never draws
+/// (yarn_common.glsl `strip_halo_weight_at`, [`crate::patch_lists`]): full at one ω_LoD (λ = 1),
+/// none at this; wider, the halo's cells are slabs of pixels where the exact fibers are hairs.
+pub const CAPPED_HALO_LOD_WIDTHS: f32 = 2.0;
 /// The share of the halo profile's covered fraction (summed over its bins, at the level where
 /// no real fiber is drawn) that the halo pass reaches out to: the outermost bins hold a few
 /// straggling hairs, and a fragment rasterized there costs even where it shows none (most

@@ -95,8 +95,13 @@ impl PatchLists {
             // λ < 1 at the farthest point: a fiber narrower than lod_width_px there (seed §15,
             // lod_lambda in yarn_common.glsl).
             let w_fiber_far = v.fiber_width * v.pixels_per_unit_at_1 / (dist + radius);
-            // strip_halo_weight_at > 0 there: λ < 1, or capped fibers narrower than 2 ω_LoD.
-            let reach = if v.capped { 2.0 } else { 1.0 };
+            // strip_halo_weight_at > 0 there: λ < 1, or capped fibers narrower than
+            // CAPPED_HALO_LOD_WIDTHS ω_LoD.
+            let reach = if v.capped {
+                crate::coverage::CAPPED_HALO_LOD_WIDTHS
+            } else {
+                1.0
+            };
             if v.strips
                 && maybe_cores
                 && v.lod

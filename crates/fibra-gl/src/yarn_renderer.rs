@@ -215,6 +215,10 @@ pub fn yarn_defines() -> ShaderDefines {
         .int("MAX_SEGMENTS", MAX_SEGMENTS as i64)
         .int("ENV_MAX_LIGHTS", fibra_light::MAX_LIGHTS as i64)
         .int("HALO_LEVELS", crate::coverage::HALO_LEVELS as i64)
+        .float(
+            "CAPPED_HALO_LOD_WIDTHS",
+            crate::coverage::CAPPED_HALO_LOD_WIDTHS,
+        )
 }
 
 /// The embedded shaders plus the generated yarn block declaration.
@@ -698,9 +702,14 @@ impl YarnRenderer {
 
     /// Most vertices one patch can emit with these settings.
     pub fn vertices_per_patch_max(&self, s: &RenderSettings) -> u32 {
-        let n = max_real_fibers_per_ply(self.block.ply_count, self.block.fibers_per_ply)
-            .min(s.fibers_limit);
+        let n = self.real_fibers_at_full_detail(s);
         isoline_vertices(self.block.ply_count * (1 + n), self.segments_max(s))
+    }
+
+    /// Real fibers per ply drawn at λ = 1 (the isolines' cap and `fibers_limit`; the shaders'
+    /// `lod_fiber_count(1.0)`).
+    fn real_fibers_at_full_detail(&self, s: &RenderSettings) -> u32 {
+        max_real_fibers_per_ply(self.block.ply_count, self.block.fibers_per_ply).min(s.fibers_limit)
     }
 
     /// Most segments one isoline can have with these settings.
@@ -858,8 +867,7 @@ impl YarnRenderer {
             lod: s.lod,
             halo,
             strips: self.coverage.yarn_halo_reach > 0.0,
-            capped: max_real_fibers_per_ply(b.ply_count, b.fibers_per_ply).min(s.fibers_limit)
-                < b.fibers_per_ply,
+            capped: self.real_fibers_at_full_detail(s) < b.fibers_per_ply,
             yarn_lod_px: s.yarn_lod_px,
             lod_width_px: s.lod_width_px,
             yarn_width: 2.0 * b.yarn_half_width * b.yarn_scale,

@@ -181,15 +181,20 @@ bool fibers_capped() {
 }
 
 // The weight of the halo past cores at `dist`: 1 where λ < 1 (the fibers not drawn there), and
-// for capped fibers past λ = 1 falling to 0 where a fiber is twice ω_LoD wide: there the
-// halo's cells (a fiber's diameter across, yarn.frag.glsl sparse_alpha) are slabs of several
-// pixels where the exact fibers are hairs one can follow (looked at: the trellis at 640×480).
+// for capped fibers past λ = 1 falling to 0 where a fiber is CAPPED_HALO_LOD_WIDTHS ω_LoD wide
+// (src/coverage.rs): there the halo's cells (a fiber's diameter across, yarn.frag.glsl
+// sparse_alpha) are slabs of several pixels where the exact fibers are hairs one can follow
+// (looked at: the trellis at 640×480).
 float strip_halo_weight_at(float dist) {
-    float w_fiber = 2.0 * yarn.fiber_radius * pixels_per_unit_at_1 / max(dist, 1e-6);
-    if (!lod_enabled || w_fiber < lod_width_px) {
-        return lod_enabled ? 1.0 : 0.0;
+    if (!lod_enabled) {
+        return 0.0;
     }
-    return fibers_capped() ? clamp(2.0 - w_fiber / lod_width_px, 0.0, 1.0) : 0.0;
+    float w_fiber = 2.0 * yarn.fiber_radius * pixels_per_unit_at_1 / max(dist, 1e-6);
+    if (w_fiber < lod_width_px) {
+        return 1.0;
+    }
+    float fade = (CAPPED_HALO_LOD_WIDTHS - w_fiber / lod_width_px) / (CAPPED_HALO_LOD_WIDTHS - 1.0);
+    return fibers_capped() ? clamp(fade, 0.0, 1.0) : 0.0;
 }
 
 // The halo level (0 … HALO_LEVELS − 1, real) where the share of the real fibers drawn at λ
