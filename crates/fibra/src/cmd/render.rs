@@ -213,8 +213,8 @@ impl Alternate {
     fn label(self) -> &'static str {
         match self {
             Alternate::Halo => "no halo",
-            Alternate::SegmentBend => "no bend segments",
             Alternate::PatchLists => "no patch lists",
+            Alternate::SegmentBend => "no bend segments",
         }
     }
 }
