@@ -22,7 +22,7 @@
 # luminance and the covered fraction of pixels (a channel more than 8/255 off the background)
 # of the real-time picture, relative to the exact one's (fibra compare --stats), and the same of
 # the second exact draw (lum_s2_pct, cover_s2_pct: how far the seed alone moves them; a single
-# yarn's covered fraction moves by up to 5 %). The swatch also gets the path tracer's
+# yarn's covered fraction moves by up to 6 %). The swatch also gets the path tracer's
 # components: diffuse BSDF with direct light only (--max-depth 2), diffuse with multiple
 # scattering, and hair.
 #
@@ -93,6 +93,8 @@ printf 'scene\tsegs_lod\tsegs_nolod\tcut\tsegs_exact\tflip_rt_exact\tflip_nolod_
 flip() { "$FIBRA" compare "$1" "$2" ${3:+-o "$3"} 2>/dev/null; }
 segments() { sed -n 's/.*fiber segments generated \([0-9]*\).*/\1/p' "$1"; }
 seconds() { local t0=$1; echo $(( $(date +%s) - t0 )); }
+# pct A B: A relative to B, signed percent with one decimal (0 where B is 0).
+pct() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }'; }
 
 # scene NAME PT(0|1) MODEL_ARGS... : every render and comparison of one scene.
 scene() {
@@ -127,28 +129,24 @@ scene() {
     sl=$(segments "$d/rt.log"); sn=$(segments "$d/rt_nolod.log")
     local sx
     sx=$(sed -n 's/.* \([0-9]*\) fiber segments.*/\1/p' "$d/exact.log")
-    local fr fn fc
-    fr=$(flip "$d/exact.png" "$d/rt.png" "$d/err_rt_exact.png")
+    # One comparison each of exact against real time and against the second seed: FLIP, then
+    # both pictures' luminance and covered fraction (fibra compare --stats).
+    local fr lum_x lum_p cov_x cov_p floor lum_s cov_s
+    read -r fr lum_x lum_p cov_x cov_p <<< "$("$FIBRA" compare --stats "$d/exact.png" "$d/rt.png" -o "$d/err_rt_exact.png" 2>/dev/null)"
+    read -r floor _ lum_s _ cov_s <<< "$("$FIBRA" compare --stats "$d/exact.png" "$d/exact_s2.png" 2>/dev/null)"
+    local fn fc
     fn=$(flip "$d/exact.png" "$d/rt_nolod.png")
     fc=$(flip "$d/exact.png" "$d/rt_nocore.png")
     local sf ff
     sf=$(segments "$d/rt_fiberlod.log")
     ff=$(flip "$d/exact.png" "$d/rt_fiberlod.png")
-    local floor st
-    floor=$(flip "$d/exact.png" "$d/exact_s2.png")
-    st=$("$FIBRA" compare --stats "$d/exact.png" "$d/rt.png" 2>/dev/null)
-    local ratio ratio_n lum_x lum_p cov_x cov_p
+    local ratio ratio_n
     ratio=$(awk -v a="$fr" -v b="$floor" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }')
     ratio_n=$(awk -v a="$fn" -v b="$floor" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }')
-    read -r _ lum_x lum_p cov_x cov_p <<< "$st"
-    lum_p=$(awk -v a="$lum_p" -v b="$lum_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
-    cov_p=$(awk -v a="$cov_p" -v b="$cov_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
-    # The seed's own share: the second exact draw's luminance and covered fraction against the
-    # first's (a real-time result cannot be expected closer than that).
-    local lum_s cov_s
-    read -r _ _ lum_s _ cov_s <<< "$("$FIBRA" compare --stats "$d/exact.png" "$d/exact_s2.png" 2>/dev/null)"
-    lum_s=$(awk -v a="$lum_s" -v b="$lum_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
-    cov_s=$(awk -v a="$cov_s" -v b="$cov_x" 'BEGIN { printf "%+.1f", (b > 0 ? 100 * (a / b - 1) : 0) }')
+    # Relative to exact seed 1, %: the real-time picture, and the second seed's (a real-time
+    # result cannot be expected closer than the seed alone moves it).
+    lum_p=$(pct "$lum_p" "$lum_x"); cov_p=$(pct "$cov_p" "$cov_x")
+    lum_s=$(pct "$lum_s" "$lum_x"); cov_s=$(pct "$cov_s" "$cov_x")
     local cut delta
     cut=$(awk -v a="$sn" -v b="$sl" 'BEGIN { printf "%.1f", (b > 0 ? a / b : 0) }')
     delta=$(awk -v a="$fr" -v b="$fn" 'BEGIN { printf "%+.4f", a - b }')
