@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # fibra's fidelity suite: how close is the real-time picture to the fibers it stands for?
 #
-#   scripts/fidelity.sh [--ci | --docs | --full] [--out DIR] [--only NAME] [--publish] [--reuse-exact]
+#   scripts/fidelity.sh [--ci | --docs | --full] [--out DIR] [--only NAME] [--publish] [--reuse-exact] [--seeds N]
 #
 # For each scene (a straight yarn of every fitted preset, the built-in knit swatch, a close,
 # middle and far view of openwork_trellis, and a middle and far view of the glove and of the
@@ -32,6 +32,11 @@
 # (a workstation: expect hours on two cores). --only NAME runs the scenes whose name contains
 # NAME (yarn_, swatch, trellis, glove, alien). --reuse-exact keeps exact.png and exact_s2.png
 # already in the output folder (they depend only on the model, the view and the exact pass).
+# --seeds N (2 or more) also draws each straight yarn N times, exact and real-time at seeds 1 … N,
+# and writes straight_seeds.tsv: the mean luminance and covered fraction of the real-time
+# pictures against the exact ones', with the standard error of that difference (a single
+# yarn's covered fraction moves by 2 to 4 % from one seed to the next, so one seed cannot tell
+# a 2 % bias; --ci --only yarn_ --seeds 32 took 3.6 minutes on 2 cores).
 # --publish writes one picture strip per scene and the tables to docs/fidelity (what
 # FIDELITY.md shows).
 # Needs a release build (built if missing), Mitsuba 3 for the path-traced column
@@ -47,6 +52,7 @@ OUT=""
 PUBLISH=0
 ONLY=""
 REUSE=0
+SEEDS=0
 while [ $# -gt 0 ]; do
     case "$1" in
         --ci | --docs | --full) MODE="${1#--}" ;;
@@ -54,7 +60,10 @@ while [ $# -gt 0 ]; do
         --publish) PUBLISH=1 ;;
         --only) ONLY="$2"; shift ;;
         --reuse-exact) REUSE=1 ;;
-        *) echo "usage: $0 [--ci|--docs|--full] [--out DIR] [--only NAME] [--publish] [--reuse-exact]" >&2; exit 2 ;;
+        --seeds)
+            SEEDS="${2:-}"; shift
+            [[ "$SEEDS" =~ ^[0-9]+$ ]] && [ "$SEEDS" -ge 2 ] || { echo "error: --seeds needs a whole number of 2 or more, not '$SEEDS'" >&2; exit 2; } ;;
+        *) echo "usage: $0 [--ci|--docs|--full] [--out DIR] [--only NAME] [--publish] [--reuse-exact] [--seeds N]" >&2; exit 2 ;;
     esac
     shift
 done
@@ -180,11 +189,42 @@ components() {
     } > "$OUT/components_$name.tsv"
 }
 
+# seeds NAME MODEL_ARGS...: the scene drawn exact and real-time at seeds 1 … SEEDS, one line of
+# straight_seeds.tsv: both pictures' mean luminance and covered fraction, the real-time means
+# relative to the exact ones (%) and the standard error of each difference (%; the two sets
+# independent).
+seeds() {
+    local name="$1"; shift
+    [[ -z "$ONLY" || "$name" == *"$ONLY"* ]] || return 0
+    local d="$OUT/$name/seeds"
+    mkdir -p "$d"
+    echo "== $name: $SEEDS seeds" >&2
+    local s
+    for s in $(seq 1 "$SEEDS"); do
+        "$FIBRA" reference --exact "$@" "${VIEW[@]}" --seed "$s" -o "$d/exact_s$s.png" 2> /dev/null
+        "$FIBRA" render "$@" "${VIEW[@]}" --seed "$s" -o "$d/rt_s$s.png" 2> /dev/null
+        "$FIBRA" compare --stats "$d/exact_s$s.png" "$d/rt_s$s.png" 2> /dev/null
+    done | awk -v name="$name" '
+        { n++; lx += $2; lr += $3; cx += $4; cr += $5; lx2 += $2 * $2; lr2 += $3 * $3; cx2 += $4 * $4; cr2 += $5 * $5 }
+        function var(s, s2) { return (s2 - s * s / n) / (n - 1) }
+        function se(sx, sx2, sr, sr2, mx) { return 100 * sqrt((var(sx, sx2) + var(sr, sr2)) / n) / mx }
+        END {
+            mlx = lx / n; mlr = lr / n; mcx = cx / n; mcr = cr / n
+            printf "%s\t%d\t%.4f\t%.4f\t%+.2f\t%.2f\t%.4f\t%.4f\t%+.2f\t%.2f\n", name, n, mlx, mlr, 100 * (mlr / mlx - 1), se(lx, lx2, lr, lr2, mlx), mcx, mcr, 100 * (mcr / mcx - 1), se(cx, cx2, cr, cr2, mcx)
+        }' >> "$OUT/straight_seeds.tsv"
+}
+
 START=$(date +%s)
 STRAIGHT="$OUT/straight.txt"
 printf 'type catmull-rom\nup y\n-0.6 0 0\n0.6 0 0\n' > "$STRAIGHT"
+if [ "$SEEDS" -ge 2 ]; then
+    printf 'scene\tseeds\tlum_exact\tlum_rt\tlum_rt_pct\tlum_se_pct\tcover_exact\tcover_rt\tcover_rt_pct\tcover_se_pct\n' > "$OUT/straight_seeds.tsv"
+fi
 for preset in cotton1 cotton2 polyester1 rayon1 rayon2 rayon3 rayon4 silk1 silk2; do
     scene "yarn_$preset" 1 "$STRAIGHT" --yarn "$preset" --yarn-radius 0.1
+    if [ "$SEEDS" -ge 2 ]; then
+        seeds "yarn_$preset" "$STRAIGHT" --yarn "$preset" --yarn-radius 0.1
+    fi
 done
 SWATCH="$OUT/knit.bcc"
 "$FIBRA" sample knit -o "$SWATCH" 2> /dev/null
@@ -246,9 +286,15 @@ for name in sorted(os.listdir(out)):
     mi.Bitmap(np.ascontiguousarray(strip)).write(os.path.join(docs, name + ".jpg"), quality=85)
 PYEOF
     cp "$RESULTS" "$DOCS/results_$MODE.tsv"
+    if [ "$SEEDS" -ge 2 ]; then
+        cp "$OUT/straight_seeds.tsv" "$DOCS/straight_seeds_$MODE.tsv"
+    fi
     for c in "$OUT"/components_*.tsv; do [ -f "$c" ] && cp "$c" "$DOCS/"; done
 fi
 echo "fidelity ($MODE, ${W}x${H}, $SPP spp) in $(seconds "$START") s: $RESULTS" >&2
 column -t -s "$(printf '\t')" "$RESULTS"
 for c in "$OUT"/components_*.tsv; do [ -f "$c" ] && column -t -s "$(printf '\t')" "$c"; done
+if [ "$SEEDS" -ge 2 ]; then
+    column -t -s "$(printf '\t')" "$OUT/straight_seeds.tsv"
+fi
 exit 0
