@@ -19,6 +19,7 @@
 //! them on the context's thread, before the context itself.
 
 pub mod camera;
+pub mod capped;
 pub mod chunks;
 pub mod coverage;
 mod error;

@@ -6,7 +6,8 @@
 //! the frustum; in the main pass fibers and cores, or with a halo pass none of a yarn drawn as
 //! one ribbon (narrower than `yarn_lod_px`); in the halo pass's first part those whole-yarn
 //! ribbons, in its second the strips past cores where the halo has a weight at the patch's
-//! farthest point (λ < 1, or a fiber under 2 ω_LoD where some fibers are never real). A
+//! farthest point (λ < 1, or a fiber under 2 ω_LoD where some fibers are never real); and the
+//! capped fibers' flyaways where a fiber at the patch's nearest point is over ω_LoD wide. A
 //! patch that draws nothing still costs its four vertices and its control stage (on llvmpipe
 //! about 4 % of the sweater's main pass for each pass over all of its 142,623 patches:
 //! BENCHMARKS.md), and every pass went over every patch. [`PatchLists::classify`] makes the
@@ -48,6 +49,8 @@ pub struct ListInputs {
     /// Whether some fibers are never real (the isolines' cap): their flyaways are the strips'
     /// at every λ (`fibers_capped` in yarn_common.glsl).
     pub capped: bool,
+    /// The capped fibers' flyaways are drawn (`RenderSettings::capped_flyaways`, `capped`).
+    pub capped_flyaways: bool,
     pub yarn_lod_px: f32,
     pub lod_width_px: f32,
     /// The whole yarn's width (world units) and a fiber's.
@@ -63,6 +66,8 @@ pub struct PatchLists {
     pub ribbons: Vec<u32>,
     /// The halo pass's strips past cores (part 2).
     pub strips: Vec<u32>,
+    /// The main pass's draws of the capped fibers' flyaways.
+    pub flyaways: Vec<u32>,
 }
 
 impl PatchLists {
@@ -82,6 +87,15 @@ impl PatchLists {
             let maybe_yarn_level = v.lod && w_yarn < v.yarn_lod_px * (1.0 + MARGIN);
             let maybe_cores = !v.lod || w_yarn >= v.yarn_lod_px * (1.0 - MARGIN);
             let i = i as u32;
+            // capped_flyaway_weight_at > 0 at the nearest point (yarn.tesc.glsl): a fiber over
+            // lod_width_px there, or LOD off.
+            let w_fiber_near = v.fiber_width * v.pixels_per_unit_at_1 / (dist - radius).max(1e-6);
+            if v.capped_flyaways
+                && maybe_cores
+                && (!v.lod || w_fiber_near > v.lod_width_px * (1.0 - MARGIN))
+            {
+                lists.flyaways.push(i);
+            }
             if !v.halo {
                 lists.main.push(i);
                 continue;
@@ -129,6 +143,7 @@ mod tests {
             halo: true,
             strips: true,
             capped: false,
+            capped_flyaways: false,
             yarn_lod_px: 2.5,
             lod_width_px: 1.0,
             yarn_width: 0.01,
@@ -176,6 +191,40 @@ mod tests {
             ..inputs()
         };
         assert_eq!(PatchLists::classify(&spheres, &capped).strips, vec![0, 1]);
+    }
+
+    #[test]
+    fn capped_fibers_flyaways_are_drawn_where_a_fiber_is_over_the_lod_width_at_the_nearest_point() {
+        // Fibers 0.5, 1.5 and 3 px wide at the centers; the first patch's sphere reaching to
+        // 0.4 of its distance (fibers 1.25 px there), then to 0.6 (0.83 px).
+        let mut spheres = [1.0, 1.0 / 3.0, 1.0 / 6.0].map(|z| Vec4::new(0.0, 0.0, -z, 0.0));
+        spheres[0].w = 0.6;
+        let capped = ListInputs {
+            capped: true,
+            capped_flyaways: true,
+            ..inputs()
+        };
+        assert_eq!(
+            PatchLists::classify(&spheres, &capped).flyaways,
+            vec![0, 1, 2]
+        );
+        spheres[0].w = 0.4;
+        assert_eq!(PatchLists::classify(&spheres, &capped).flyaways, vec![1, 2]);
+        // Every patch with LOD off (full detail everywhere), none when not asked for.
+        let no_lod = ListInputs {
+            lod: false,
+            ..capped
+        };
+        spheres[0].w = 0.0;
+        assert_eq!(
+            PatchLists::classify(&spheres, &no_lod).flyaways,
+            vec![0, 1, 2]
+        );
+        let off = ListInputs {
+            capped_flyaways: false,
+            ..capped
+        };
+        assert!(PatchLists::classify(&spheres, &off).flyaways.is_empty());
     }
 
     #[test]

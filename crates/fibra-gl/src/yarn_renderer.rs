@@ -9,6 +9,7 @@
 //! the yarn model per vertex, ribbons per segment, shading per fragment.
 
 use crate::camera::Camera;
+use crate::capped::CappedFlyaways;
 use crate::coverage::PlyCoverage;
 use crate::patch_lists::{outside_frustum, ListInputs, PatchLists};
 use crate::shadow::{LightView, ShadowMap, ShadowMapArray};
@@ -142,6 +143,11 @@ pub struct RenderSettings {
     /// Each camera pass goes over only the patches it may draw (crate::patch_lists; the
     /// picture is the same): off only to test or measure it.
     pub patch_lists: bool,
+    /// Draw the flyaways (loop and hair periods) of the fibers the isolines' cap leaves to the
+    /// core as real fibers, where a fiber is over ω_LoD wide (yarn_common.glsl
+    /// `capped_flyaway_weight_at`): extra draws of up to 64 isolines a patch over the patches
+    /// near enough. Off: the core's texture alone stands for those fibers at full detail.
+    pub capped_flyaways: bool,
     /// Wait for the GL at the end of each pass and time it ([`YarnRenderer::last_pass_times`]):
     /// each pass's share of the same frame, whatever else loads the machine (the frame
     /// itself a little slower for the waits).
@@ -188,6 +194,7 @@ impl Default for RenderSettings {
             halo_pass: true,
             patch_lists: true,
             time_passes: false,
+            capped_flyaways: true,
         }
     }
 }
@@ -213,6 +220,7 @@ pub fn yarn_defines() -> ShaderDefines {
         .uint("PERIOD_HAIR", 2)
         .float("HAIR_NOISE_FREQUENCY", HAIR_NOISE_FREQUENCY)
         .int("MAX_SEGMENTS", MAX_SEGMENTS as i64)
+        .int("MAX_ISOLINES", MAX_ISOLINES as i64)
         .int("ENV_MAX_LIGHTS", fibra_light::MAX_LIGHTS as i64)
         .int("HALO_LEVELS", crate::coverage::HALO_LEVELS as i64)
         .float(
@@ -289,6 +297,9 @@ impl YarnFeatures {
 pub struct YarnPrograms {
     pub main: Program,
     pub halo: Option<HaloPrograms>,
+    /// The flyaways of the fibers the isolines' cap leaves to the core, drawn after the main
+    /// pass (`FIBRA_CAPPED_FLYAWAYS`, render/yarn.tesc.glsl; [`RenderSettings::capped_flyaways`]).
+    pub capped: Option<Program>,
 }
 
 /// The halo pass's two programs, one per draw (render/yarn.tesc.glsl): each is built with
@@ -303,21 +314,34 @@ pub struct HaloPrograms {
 impl From<Program> for YarnPrograms {
     /// The yarn pass alone (no halo).
     fn from(main: Program) -> YarnPrograms {
-        YarnPrograms { main, halo: None }
+        YarnPrograms {
+            main,
+            halo: None,
+            capped: None,
+        }
     }
 }
 
 /// The yarn pass with `features` ([`yarn_program_with`]) and, with `features.halo`, the halo
 /// pass: the same stages built with `FIBRA_HALO_PASS`, which draw the whole-yarn ribbons
 /// widened for their halo (with `FIBRA_HALO_RIBBONS`) and the strips of halo past cores
-/// ([`HaloPrograms`], render/yarn.tesc.glsl).
+/// ([`HaloPrograms`], render/yarn.tesc.glsl); and the capped fibers' flyaways
+/// (`FIBRA_CAPPED_FLYAWAYS`).
 pub fn yarn_programs(
     gl: &Arc<glow::Context>,
     features: YarnFeatures,
 ) -> Result<YarnPrograms, GlError> {
     let main = yarn_program_with(gl, None, features)?;
+    let stages = yarn_stages(false);
+    let flag = |f| features.defines().flag(f);
+    let capped = Program::with_sources(
+        gl,
+        &yarn_sources(),
+        &stages,
+        &flag("FIBRA_CAPPED_FLYAWAYS"),
+        None,
+    )?;
     let halo = if features.halo {
-        let stages = yarn_stages(false);
         let defines = features.defines().flag("FIBRA_HALO_PASS");
         let build =
             |d: &ShaderDefines| Program::with_sources(gl, &yarn_sources(), &stages, d, None);
@@ -328,7 +352,11 @@ pub fn yarn_programs(
     } else {
         None
     };
-    Ok(YarnPrograms { main, halo })
+    Ok(YarnPrograms {
+        main,
+        halo,
+        capped: Some(capped),
+    })
 }
 
 /// [`yarn_program`], with the `features` asked for compiled in and no others (the halo is
@@ -380,6 +408,11 @@ pub struct YarnRenderer {
     pub program: Program,
     /// The halo pass, drawn after `program` ([`yarn_programs`]).
     halo_programs: Option<HaloPrograms>,
+    /// The capped fibers' flyaways ([`YarnPrograms::capped`]).
+    capped_program: Option<Program>,
+    /// The capped fibers and, per patch, how many have a flyaway in it (crate::capped; none
+    /// when no fiber is capped).
+    capped: Option<std::cell::RefCell<CappedFlyaways>>,
     vao: glow::VertexArray,
     buffers: Vec<glow::Buffer>,
     textures: Vec<glow::Texture>,
@@ -480,9 +513,19 @@ impl YarnRenderer {
         let YarnPrograms {
             main: program,
             halo: halo_programs,
+            capped: capped_program,
         } = programs.into();
         let data = YarnData::new(cloth);
         let block = YarnBlock::new(cloth);
+        let capped = CappedFlyaways::new(
+            &cloth.consts,
+            &cloth.table,
+            block.real_fibers_per_ply,
+            data.indices.chunks(4).map(|p| {
+                let z = |i: u32| data.vertices[i as usize].z;
+                (z(p[1]), z(p[2]))
+            }),
+        );
         let curves = cloth.curves.len() as u32;
         let palette: Vec<u8> = (0..curves as usize)
             .flat_map(|i| {
@@ -530,7 +573,12 @@ impl YarnRenderer {
             );
             gl.bind_vertex_array(None);
             // The camera passes' patch lists, written each frame (crate::patch_lists).
-            let lists = [create_buffer(gl)?, create_buffer(gl)?, create_buffer(gl)?];
+            let lists = [
+                create_buffer(gl)?,
+                create_buffer(gl)?,
+                create_buffer(gl)?,
+                create_buffer(gl)?,
+            ];
             let ubo = create_buffer(gl)?;
             gl.bind_buffer(glow::UNIFORM_BUFFER, Some(ubo));
             gl.buffer_data_u8_slice(
@@ -598,6 +646,9 @@ impl YarnRenderer {
             )?;
             gl.bind_texture(glow::TEXTURE_2D, None);
             program.bind_uniform_block("YarnBlock", 0)?;
+            if let Some(c) = &capped_program {
+                c.bind_uniform_block("YarnBlock", 0)?;
+            }
             if let Some(h) = &halo_programs {
                 h.ribbons.bind_uniform_block("YarnBlock", 0)?;
                 h.past_cores.bind_uniform_block("YarnBlock", 0)?;
@@ -607,8 +658,10 @@ impl YarnRenderer {
                 gl: gl.clone(),
                 program,
                 halo_programs,
+                capped_program,
+                capped: capped.map(std::cell::RefCell::new),
                 vao,
-                buffers: vec![vbo, ebo, ubo, lists[0], lists[1], lists[2]],
+                buffers: vec![vbo, ebo, ubo, lists[0], lists[1], lists[2], lists[3]],
                 patch_indices: data
                     .indices
                     .chunks(4)
@@ -712,6 +765,21 @@ impl YarnRenderer {
         max_real_fibers_per_ply(self.block.ply_count, self.block.fibers_per_ply).min(s.fibers_limit)
     }
 
+    /// Whether this frame draws the capped fibers' flyaways: asked for, the renderer has their
+    /// program, and some fibers are never real (with `fibers_limit` below the isolines' cap
+    /// the per-patch counts do not hold: none).
+    fn draws_capped_flyaways(&self, s: &RenderSettings) -> bool {
+        s.capped_flyaways
+            && self.capped_program.is_some()
+            && s.fibers_limit >= self.block.real_fibers_per_ply
+            && self.capped.is_some()
+    }
+
+    /// Draws of 64 isolines that `most` capped fibers with a flyaway in one patch take.
+    fn capped_batches(most: usize) -> u32 {
+        (most as u32).div_ceil(MAX_ISOLINES)
+    }
+
     /// Most segments one isoline can have with these settings.
     fn segments_max(&self, s: &RenderSettings) -> u32 {
         if s.forced_segments > 0 {
@@ -724,7 +792,9 @@ impl YarnRenderer {
     /// The programs this renderer draws with: the main one, then the halo pass's.
     fn programs(&self) -> impl Iterator<Item = &Program> {
         let halo = self.halo_programs.iter();
-        std::iter::once(&self.program).chain(halo.flat_map(|h| [&h.ribbons, &h.past_cores]))
+        std::iter::once(&self.program)
+            .chain(self.capped_program.iter())
+            .chain(halo.flat_map(|h| [&h.ribbons, &h.past_cores]))
     }
 
     /// Set a uniform of every program that uses it.
@@ -814,14 +884,35 @@ impl YarnRenderer {
         self.set("yarn_level_in_halo_pass", halo.is_some() as i32)?;
         let maps = (light.is_some(), !env_views.is_empty());
         // Each pass over the patches it may draw (crate::patch_lists).
-        let [main, ribbons, strips] = match s.patch_lists {
+        let ([main, ribbons, strips, flyaways], capped_most) = match s.patch_lists {
             true => self.upload_patch_lists(&view, s, halo.is_some())?,
-            false => [Patches::All; 3],
+            // Every patch: as many draws as all capped fibers take.
+            false => {
+                let all = self.capped.as_ref().map_or(0, |c| c.borrow().fiber_count());
+                ([Patches::All; 4], all)
+            }
         };
         self.program.bind();
         let drawn = self.issue(s, maps, Draw::Fibers, main);
         self.set("yarn_level_in_halo_pass", 0)?;
         drawn?;
+        // The capped fibers' flyaways (yarn_common.glsl capped_flyaway_weight_at), up to 64 of
+        // their isolines a patch in each draw; counted as fiber segments.
+        if let Some(capped) = self.capped_program.as_ref() {
+            let batches = match self.draws_capped_flyaways(s) {
+                true => Self::capped_batches(capped_most),
+                false => 0,
+            };
+            if batches > 0 {
+                capped.bind();
+                let drawn = (1..=batches).try_for_each(|b| {
+                    capped.set_uniform("capped_batch", b as i32)?;
+                    self.issue(s, maps, Draw::CappedFlyaways, flyaways)
+                });
+                self.program.bind();
+                drawn?;
+            }
+        }
         times.main_s = mark();
         if let Some(halo) = halo {
             let drawn = (|| {
@@ -857,7 +948,7 @@ impl YarnRenderer {
         view: &ViewUniforms,
         s: &RenderSettings,
         halo: bool,
-    ) -> Result<[Patches; 3], GlError> {
+    ) -> Result<([Patches; 4], usize), GlError> {
         let b = &self.block;
         let inputs = ListInputs {
             planes: Camera::frustum_planes(view.clip_from_world),
@@ -868,15 +959,27 @@ impl YarnRenderer {
             halo,
             strips: self.coverage.yarn_halo_reach > 0.0,
             capped: self.real_fibers_at_full_detail(s) < b.fibers_per_ply,
+            capped_flyaways: self.draws_capped_flyaways(s),
             yarn_lod_px: s.yarn_lod_px,
             lod_width_px: s.lod_width_px,
             yarn_width: 2.0 * b.yarn_half_width * b.yarn_scale,
             fiber_width: 2.0 * b.fiber_radius,
         };
-        let lists = PatchLists::classify(&self.patch_spheres, &inputs);
+        let mut lists = PatchLists::classify(&self.patch_spheres, &inputs);
+        // Only patches where some capped fiber has a flyaway (crate::capped), each counted the
+        // first frame it is listed.
+        let mut capped_most = 0;
+        if let Some(capped) = self.capped.as_ref() {
+            let mut capped = capped.borrow_mut();
+            lists.flyaways.retain(|&i| {
+                let n = capped.count(i as usize) as usize;
+                capped_most = capped_most.max(n);
+                n > 0
+            });
+        }
         let gl = &*self.gl;
-        let mut out = [Patches::All; 3];
-        for (k, list) in [&lists.main, &lists.ribbons, &lists.strips]
+        let mut out = [Patches::All; 4];
+        for (k, list) in [&lists.main, &lists.ribbons, &lists.strips, &lists.flyaways]
             .into_iter()
             .enumerate()
         {
@@ -899,7 +1002,7 @@ impl YarnRenderer {
             out[k] = Patches::Listed(buffer, list.len() as u32);
         }
         crate::check_gl_error(gl, "writing the patch lists")?;
-        Ok(out)
+        Ok((out, capped_most))
     }
 
     /// The wall time of each pass of the last draw, each waited for, with
@@ -1187,6 +1290,7 @@ impl YarnRenderer {
         let per_patch = match what {
             Draw::Fibers => self.vertices_per_patch_max(s),
             Draw::HaloRibbons | Draw::HaloStrips => isoline_vertices(1, self.segments_max(s)),
+            Draw::CappedFlyaways => isoline_vertices(MAX_ISOLINES, self.segments_max(s)),
         };
         let gl = &*self.gl;
         let per_draw = s.max_patches_per_draw.unwrap_or(u32::MAX);
@@ -1313,12 +1417,14 @@ pub struct PassTimes {
 }
 
 /// What a draw of the yarn pass draws: the main pass's fibers and cores (or one whole-yarn
-/// ribbon per patch), or one of the halo pass's two parts, one line per patch along the yarn's
+/// ribbon per patch), the main program's draws of the capped fibers' flyaways (64 isolines a
+/// patch each), or one of the halo pass's two parts, one line per patch along the yarn's
 /// center (their draws hold that many times more patches), the second blended
 /// ([`YarnRenderer::issue`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Draw {
     Fibers,
+    CappedFlyaways,
     HaloRibbons,
     HaloStrips,
 }

@@ -107,6 +107,12 @@ void main() {
     if (!kind_shown(kind)) {
         return;
     }
+#ifdef FIBRA_CAPPED_FLYAWAYS
+    // A capped fiber shows its flyaways only: the core's texture holds its regular periods.
+    if (te[0].kind < 1.5 && te[1].kind < 1.5) {
+        return;
+    }
+#endif
     float lambda = te[0].lambda;
 #ifdef FIBRA_HALO_PASS
     // Past cores, each end's own λ and halo weight: a segment whose ends both have none (every
@@ -157,6 +163,10 @@ void main() {
         if (!kind_is_core(kind) && !kind_is_whole_yarn(kind)) {
             // The fiber fading in or out with λ: a narrower ribbon covers less of its pixels.
             half_w *= fiber_fade(lambda, te[0].fiber);
+#ifdef FIBRA_CAPPED_FLYAWAYS
+            // A capped fiber's flyaway widening in as the capped fibers' halo fades out.
+            half_w *= capped_flyaway_weight_at(dist);
+#endif
         }
         half_ws[i] = half_w;
     }

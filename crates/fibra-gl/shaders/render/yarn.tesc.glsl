@@ -2,7 +2,8 @@
 // Yarn pass, tessellation control: frustum culling and level of detail per yarn segment
 // (seed §15, Wu & Yuksel 2017). Isoline count = K·(1 + n): per ply one core fiber and n real
 // fibers, n = n_max·λ²; segments per isoline from the segment's screen length. Built with
-// FIBRA_HALO_PASS (the halo pass), the whole-yarn ribbons or the yarn's center past cores.
+// FIBRA_HALO_PASS (the halo pass), the whole-yarn ribbons or the yarn's center past cores;
+// with FIBRA_CAPPED_FLYAWAYS, the flyaways of the fibers the isolines' cap leaves out.
 #include "render/yarn_common.glsl"
 layout(vertices = 4) out;
 in vec4 v_position_z[];
@@ -27,6 +28,33 @@ uniform float z_step;            // finest sample spacing along the yarn, yarn u
 const float HALO_SEGMENT_SCALE = 4.0;
 #else
 uniform bool yarn_level_in_halo_pass; // whole-yarn ribbons are drawn by the halo pass
+#endif
+
+#ifdef FIBRA_CAPPED_FLYAWAYS
+#include "yarn/fiber.glsl"
+// The capped fibers this patch draws, by index into the fiber table, four a vector (a patch
+// output takes a vector slot, and llvmpipe has 30: yarn.tese.glsl).
+patch out vec4 tc_capped[MAX_ISOLINES / 4];
+
+// Whether fiber `index` has a loop or hair period within z ∈ [lo, hi] (its migration
+// periods there, yarn/fiber.glsl fiber_point_in_yarn; more than 8: assumed so).
+bool flyaway_within(int index, float lo, float hi) {
+    FiberSample f = fiber_sample(index);
+    float a = migration_phase(lo, yarn.fiber_pitch, yarn.migration_rate, f.theta0);
+    float b = migration_phase(hi, yarn.fiber_pitch, yarn.migration_rate, f.theta0);
+    int first = migration_period(min(a, b));
+    int last = migration_period(max(a, b));
+    if (last - first > 8) {
+        return true;
+    }
+    for (int p = first; p <= last; p++) {
+        uint kind = period_entry(index, f, p).kind;
+        if (kind == PERIOD_LOOP || kind == PERIOD_HAIR) {
+            return true;
+        }
+    }
+    return false;
+}
 #endif
 
 void main() {
@@ -98,6 +126,35 @@ void main() {
 #else
     // With a halo pass the whole-yarn ribbons are its own (part 1).
     isolines = yarn_level && yarn_level_in_halo_pass ? 0 : isolines;
+#ifdef FIBRA_CAPPED_FLYAWAYS
+    // The capped fibers' flyaways (yarn_common.glsl capped_flyaway_weight_at), where a fiber at
+    // the patch's nearest point is over ω_LoD wide: one isoline per capped fiber with a loop
+    // or hair period within the patch (most have none), 64 a draw, listed for the next stage.
+    int count = 0;
+    int listed[MAX_ISOLINES];
+    if (!yarn_level && capped_flyaway_weight_at(dist - radius) > 0.0) {
+        int m = int(yarn.fibers_per_ply);
+        int skip = MAX_ISOLINES * (capped_batch - 1);
+        float z1 = v_position_z[1].w, z2 = v_position_z[2].w;
+        for (int ply = 0; ply < int(yarn.ply_count) && count < MAX_ISOLINES; ply++) {
+            for (int f = full_detail_fibers(); f < m && count < MAX_ISOLINES; f++) {
+                int index = ply * m + f;
+                if (flyaway_within(index, min(z1, z2), max(z1, z2))) {
+                    if (skip > 0) {
+                        skip--;
+                    } else {
+                        listed[count++] = index;
+                    }
+                }
+            }
+        }
+    }
+    for (int i = 0; i < MAX_ISOLINES / 4; i++) {
+        ivec4 q = ivec4(listed[4 * i], listed[4 * i + 1], listed[4 * i + 2], listed[4 * i + 3]);
+        tc_capped[i] = vec4(q);
+    }
+    isolines = count;
+#endif
     float yarn_line = yarn_level ? 1.0 : 0.0;
 #endif
     tc_lambda = lambda;

@@ -1,6 +1,7 @@
 #version 450 core
 // Yarn pass, tessellation evaluation: isoline j of a patch is, per ply, the core fiber
-// (first line) or real fiber j−1 (outermost first), seed §17; in the halo pass the yarn center.
+// (first line) or real fiber j−1 (outermost first), seed §17; built with
+// FIBRA_CAPPED_FLYAWAYS a fiber the cap leaves to the core; in the halo pass the yarn center.
 #include "render/yarn_eval.glsl"
 layout(isolines, equal_spacing) in;
 in vec4 tc_position_z[];
@@ -9,6 +10,9 @@ in vec2 tc_speeds[];
 patch in float tc_lambda;
 patch in float tc_fibers_per_ply;
 patch in float tc_yarn_level;
+#ifdef FIBRA_CAPPED_FLYAWAYS
+patch in vec4 tc_capped[MAX_ISOLINES / 4];
+#endif
 
 out TeOut {
 #include "render/te_out.glsl"
@@ -19,6 +23,12 @@ void main() {
     int line = int(round(gl_TessCoord.y * gl_TessLevelOuter[0]));
     int ply = line / per_ply;
     int fiber = line % per_ply - 1;
+#ifdef FIBRA_CAPPED_FLYAWAYS
+    // A capped fiber with a flyaway in this patch (yarn.tesc.glsl).
+    int index = int(tc_capped[line / 4][line % 4]);
+    ply = index / int(yarn.fibers_per_ply);
+    fiber = index % int(yarn.fibers_per_ply);
+#endif
     vec4 cp[4] = vec4[4](tc_position_z[0], tc_position_z[1], tc_position_z[2], tc_position_z[3]);
     // The rest pose's end speeds of this segment: z(t) of a material point is fixed in motion.
     vec2 speeds = vec2(tc_speeds[1].x, tc_speeds[2].y);

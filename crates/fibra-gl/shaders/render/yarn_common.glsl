@@ -197,6 +197,35 @@ float strip_halo_weight_at(float dist) {
     return fibers_capped() ? clamp(fade, 0.0, 1.0) : 0.0;
 }
 
+// The capped fibers' flyaways (their loop and hair periods) drawn as real fibers, by a program
+// of their own (FIBRA_CAPPED_FLYAWAYS, src/yarn_renderer.rs) after the main pass: the core's
+// texture holds the capped fibers' bodies but not the loops and hairs past them, which fill
+// the gaps between plies the exact fibers show (rayon3 at full detail covered 10 % less than
+// its fibers, FIDELITY.md, eleventh pass). Drawn where a fiber is over ω_LoD wide, widening
+// from nothing there to its full width at CAPPED_HALO_LOD_WIDTHS ω_LoD, where the capped
+// fibers' halo (strip_halo_weight_at) has faded out: the two add up to one at every
+// distance. With LOD off (no halo) in full.
+#ifdef FIBRA_CAPPED_FLYAWAYS
+// Draw b (1, 2, …) of a frame's capped flyaways: the (b−1)·64th capped fiber with a
+// flyaway in the patch on (yarn.tesc.glsl).
+uniform int capped_batch;
+#endif
+
+// Real fibers per ply at λ = 1 (the tessellation's round(n) there): the cap leaves the others
+// to the core.
+int full_detail_fibers() {
+    return int(floor(lod_fiber_count(1.0) + 0.5));
+}
+
+// The capped fibers' flyaways' width factor at `dist`: 1 − strip_halo_weight_at's capped fade.
+float capped_flyaway_weight_at(float dist) {
+    if (!lod_enabled) {
+        return 1.0;
+    }
+    float w_fiber = 2.0 * yarn.fiber_radius * pixels_per_unit_at_1 / max(dist, 1e-6);
+    return clamp((w_fiber / lod_width_px - 1.0) / (CAPPED_HALO_LOD_WIDTHS - 1.0), 0.0, 1.0);
+}
+
 // The halo level (0 … HALO_LEVELS − 1, real) where the share of the real fibers drawn at λ
 // is: the rows the halo pass reads between.
 float halo_level_of(float lambda) {

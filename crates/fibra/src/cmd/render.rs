@@ -123,6 +123,12 @@ pub struct ViewArgs {
     /// pixels than its fibers.
     #[arg(long)]
     pub no_halo: bool,
+    /// Leave the flyaways of the fibers the GPU's isoline cap leaves to the core (cotton1
+    /// draws 20 of its 75 fibers per ply) out at full detail: the core's texture then stands
+    /// for those fibers without their loops and hairs (close up, rayon3 covers 10 % fewer
+    /// pixels than its fibers).
+    #[arg(long)]
+    pub no_capped_flyaways: bool,
     /// With `--stats`: wait for each pass and print its wall time (main, halo ribbons, halo
     /// strips; the mean of the frames after the first): the passes' shares of the
     /// same frames, whatever else loads the machine.
@@ -130,7 +136,8 @@ pub struct ViewArgs {
     pub pass_times: bool,
     /// With `--frames N` (7 or more) and `--stats`: draw every second frame with this switch
     /// (no-halo: without the halo pass; no-patch-lists: each pass over every patch;
-    /// no-segment-bend: segments by screen length alone) and print how much longer the other
+    /// no-segment-bend: segments by screen length alone; no-capped-flyaways: without the
+    /// capped fibers' flyaways) and print how much longer the other
     /// frames take than their neighbours with it (median and mean of the ratios): a
     /// comparison inside one process, whatever else loads the machine.
     #[arg(long, value_enum)]
@@ -199,6 +206,8 @@ pub enum Alternate {
     PatchLists,
     #[value(name = "no-segment-bend")]
     SegmentBend,
+    #[value(name = "no-capped-flyaways")]
+    CappedFlyaways,
 }
 
 impl Alternate {
@@ -207,6 +216,7 @@ impl Alternate {
             Alternate::Halo => s.halo_pass = false,
             Alternate::PatchLists => s.patch_lists = false,
             Alternate::SegmentBend => s.segment_bend_deg = 0.0,
+            Alternate::CappedFlyaways => s.capped_flyaways = false,
         }
     }
 
@@ -215,6 +225,7 @@ impl Alternate {
             Alternate::Halo => "no halo",
             Alternate::PatchLists => "no patch lists",
             Alternate::SegmentBend => "no bend segments",
+            Alternate::CappedFlyaways => "no capped flyaways",
         }
     }
 }
@@ -354,6 +365,7 @@ impl ViewArgs {
             specular: !self.no_specular,
             ambient: !self.no_ambient,
             time_passes: self.pass_times,
+            capped_flyaways: !self.no_capped_flyaways,
             lod_width_px: self.lod_px,
             yarn_lod_px: self.yarn_lod_px,
             segment_px: self.segment_px,
