@@ -842,11 +842,13 @@ fn a_bending_yarn_gets_a_segment_per_bend_of_segment_bend() {
         // No hairs and LOD off (the same isolines at every setting). A fiber whose periods
         // change kind shows or hides each segment by its start's kind, so where a segment
         // ends moves a few of them: the counts agree to 1 %, not exactly.
+        // The main pass's isolines only: the capped fibers' flyaways add segments of their own.
         let s = RenderSettings {
             segment_px: 1000.0,
             segment_bend_deg: bend,
             show_hair: false,
             lod: false,
+            capped_flyaways: false,
             ..RenderSettings::default()
         };
         render(&r, &cam, &s, size).1

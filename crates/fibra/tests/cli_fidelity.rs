@@ -5,7 +5,8 @@
 //!
 //! A 4×3 knit swatch at 160×120 from half the framing distance (fibers partly real) to four
 //! times it (whole-yarn ribbons), the fidelity suite's three trellis views (shared data), and
-//! its straight yarns of the nine presets over eight seeds.
+//! its straight yarns of the nine presets over eight seeds, and at full detail with the capped
+//! fibers' flyaways.
 //! Issue 8 asks for 2 % on both, and both are held to it: the swatch reaches −1.1, −1.3, −0.5
 //! and +0.4 % in luminance and +0.8, −0.7, +0.2 and +1.5 % in covered fraction at ½×, 1×, 2×
 //! and 4× the framing distance (FIDELITY.md, ninth pass). The first LOD renderer was 22 %
@@ -211,6 +212,67 @@ fn straight_yarns_send_the_light_of_their_exact_fibers_over_eight_seeds() {
             false => COVERAGE_TOLERANCE,
         };
         failures.extend(off_by(preset, dl, dc, coverage_tolerance));
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// At full detail (close up, and with `--no-lod`) the fibers the isolines' cap leaves to the
+/// core keep their loops and hairs: the capped fibers' flyaways, drawn by a program of their
+/// own, fill the gaps between the plies that the core's texture leaves. Straight yarns of every
+/// preset (seed 1): the covered fraction within 2 % of the exact fibers' (FIDELITY.md,
+/// eleventh pass: −1.8 … +0.0 %), where without them (`--no-capped-flyaways`) rayon3 was
+/// −6.8 % at a quarter of the framing distance and −11.1 % at the framing distance without LOD
+/// (rayon1 −12.9 % and cotton1 −3.8 % close up). Luminance close up is the core texture's
+/// shading more than theirs (rayon1 −9.2 % without them, −3.4 % with; silk2 −0.5 and +2.2 %):
+/// held within twice the tolerance here.
+#[test]
+fn capped_fibers_keep_their_flyaways_at_full_detail() {
+    let dir = suite_dir();
+    let d = dir.path();
+    std::fs::write(
+        d.join("straight.txt"),
+        "type catmull-rom\nup y\n-0.6 0 0\n0.6 0 0\n",
+    )
+    .unwrap();
+    let mut failures = Vec::new();
+    for preset in fibra_model::presets::PRESET_NAMES {
+        for (name, view) in [("zoom 0.25", "--zoom"), ("no LOD", "--no-lod")] {
+            let mut args = vec!["straight.txt", "--yarn", preset, "--yarn-radius", "0.1"];
+            args.extend(match view {
+                "--zoom" => &["--zoom", "0.25"][..],
+                _ => &["--no-lod"][..],
+            });
+            args.extend(SUITE_VIEW);
+            let [_, lx, lr, cx, cr] = exact_against_real_time(d, &args);
+            let (dl, dc) = (lr / lx - 1.0, cr / cx - 1.0);
+            println!(
+                "{preset}, {name}: luminance {:+.2} %, covered {:+.2} %",
+                100.0 * dl,
+                100.0 * dc
+            );
+            if dc.abs() > COVERAGE_TOLERANCE || dl.abs() > 2.0 * LUMINANCE_TOLERANCE {
+                failures.push(format!(
+                    "{preset}, {name}: {:+.2} %, {:+.2} %",
+                    100.0 * dl,
+                    100.0 * dc
+                ));
+            }
+            if preset == "rayon3" {
+                // Without the capped fibers' flyaways the gaps show: the test tells.
+                let mut off = vec!["render", "-o", "off.png", "--no-capped-flyaways"];
+                off.extend(&args);
+                ok_in(d, &off);
+                let [_, _, _, cx, co] = stats(d, "ex.png", "off.png");
+                println!(
+                    "rayon3, {name}, without: covered {:+.2} %",
+                    100.0 * (co / cx - 1.0)
+                );
+                assert!(
+                    co < 0.95 * cx,
+                    "rayon3 {name} without the flyaways: {co} vs {cx}"
+                );
+            }
+        }
     }
     assert!(failures.is_empty(), "{failures:?}");
 }
