@@ -45,6 +45,14 @@ fn suite_dir() -> tempfile::TempDir {
     dir
 }
 
+/// [`suite_dir`] with the suite's straight yarn, straight.txt (1.2 units along x).
+fn straight_dir() -> tempfile::TempDir {
+    let dir = suite_dir();
+    let straight = "type catmull-rom\nup y\n-0.6 0 0\n0.6 0 0\n";
+    std::fs::write(dir.path().join("straight.txt"), straight).unwrap();
+    dir
+}
+
 /// (FLIP, luminance of the reference, of the test, covered fraction of the reference, of the test).
 fn stats(dir: &std::path::Path, reference: &str, test: &str) -> [f64; 5] {
     let (out, _) = ok_in(dir, &["compare", "--stats", reference, test]);
@@ -171,13 +179,8 @@ fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_on_the_trellis() 
 fn straight_yarns_send_the_light_of_their_exact_fibers_over_eight_seeds() {
     const KNOWN_SHORT: [&str; 3] = ["polyester1", "rayon3", "silk1"];
     const SEEDS: u32 = 8;
-    let dir = suite_dir();
+    let dir = straight_dir();
     let d = dir.path();
-    std::fs::write(
-        d.join("straight.txt"),
-        "type catmull-rom\nup y\n-0.6 0 0\n0.6 0 0\n",
-    )
-    .unwrap();
     let mut failures = Vec::new();
     for preset in fibra_model::presets::PRESET_NAMES {
         // Sums over the seeds: luminance exact, real time; covered exact, real time.
@@ -227,21 +230,16 @@ fn straight_yarns_send_the_light_of_their_exact_fibers_over_eight_seeds() {
 /// held within twice the tolerance here.
 #[test]
 fn capped_fibers_keep_their_flyaways_at_full_detail() {
-    let dir = suite_dir();
+    let dir = straight_dir();
     let d = dir.path();
-    std::fs::write(
-        d.join("straight.txt"),
-        "type catmull-rom\nup y\n-0.6 0 0\n0.6 0 0\n",
-    )
-    .unwrap();
     let mut failures = Vec::new();
     for preset in fibra_model::presets::PRESET_NAMES {
-        for (name, view) in [("zoom 0.25", "--zoom"), ("no LOD", "--no-lod")] {
+        for (name, view) in [
+            ("zoom 0.25", &["--zoom", "0.25"][..]),
+            ("no LOD", &["--no-lod"]),
+        ] {
             let mut args = vec!["straight.txt", "--yarn", preset, "--yarn-radius", "0.1"];
-            args.extend(match view {
-                "--zoom" => &["--zoom", "0.25"][..],
-                _ => &["--no-lod"][..],
-            });
+            args.extend(view);
             args.extend(SUITE_VIEW);
             let [_, lx, lr, cx, cr] = exact_against_real_time(d, &args);
             let (dl, dc) = (lr / lx - 1.0, cr / cx - 1.0);
