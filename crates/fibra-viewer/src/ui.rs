@@ -295,6 +295,10 @@ fn switches(ui: &mut egui::Ui, st: &mut RenderSettings) {
         ui.checkbox(&mut st.lod, "LOD");
         ui.checkbox(&mut st.cull, "culling");
         ui.checkbox(&mut st.kajiya_kay, "Kajiya-Kay");
+        ui.checkbox(&mut st.capped_flyaways, "capped flyaways")
+            .on_hover_text(
+            "close up, the loops and hairs of the fibers past the 64-isoline cap as real fibers",
+        );
     });
     ui.horizontal_wrapped(|ui| {
         ui.checkbox(&mut st.shadows, "shadows")
