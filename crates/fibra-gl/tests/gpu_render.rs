@@ -768,9 +768,10 @@ fn passes_over_only_the_patches_they_may_draw_change_no_pixel() {
         patch_lists: false,
         ..RenderSettings::default()
     };
-    // Close (fibers and cores, part of the swatch out of the frame), at the framing distance,
-    // and far (cores with the halo's strips, then whole-yarn ribbons), with and without the
-    // halo pass (LOD off: none).
+    // Close (fibers and cores, part of the swatch out of the frame, the capped fibers'
+    // flyaways), at the framing distance, and far (cores with the halo's strips, then
+    // whole-yarn ribbons), with and without the halo pass (LOD off: none; the capped fibers'
+    // flyaways everywhere).
     let mut strips = 0;
     for (z, lod) in [
         (0.3, true),
@@ -800,6 +801,21 @@ fn passes_over_only_the_patches_they_may_draw_change_no_pixel() {
             listed.iter().zip(&all).filter(|(a, b)| a != b).count()
         );
         strips += q_on.halo_strip_triangles;
+        if z <= 0.3 || !lod {
+            // Fibers over ω_LoD wide: the capped fibers' flyaways were among what was drawn,
+            // from the lists (one draw per 64 of the most in a listed patch) and without
+            // (as many draws as all capped fibers take).
+            let bare = RenderSettings {
+                capped_flyaways: false,
+                ..on.clone()
+            };
+            let (_, q_bare) = render_frame(&r, &cam, &bare, size).unwrap_or_else(|e| panic!("{e}"));
+            assert!(
+                q_bare.primitives_generated < q_on.primitives_generated,
+                "zoom {z}, lod {lod}: no capped flyaway drawn ({} segments either way)",
+                q_on.primitives_generated
+            );
+        }
     }
     // The halo's strips past cores were among what the lists chose.
     assert!(strips > 0, "no view had strips of halo past cores");

@@ -171,8 +171,11 @@ fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_on_the_trellis() 
 /// real-time and the exact pictures: one seed's covered fraction of a single yarn moves by 2 to
 /// 4 %, which would hide a 2 % bias or make one up. Luminance within 2 % for every preset; the
 /// covered fraction within 2 % but for the three presets FIDELITY.md's tenth pass finds short
-/// (over 32 seeds polyester1 −2.1 %, rayon3 −2.8 %, silk1 −3.1 %: their capped fibers' loops,
-/// which the core texture does not hold), held within 4 % so that they get no worse. These
+/// (over 32 seeds polyester1 −2.1 %, rayon3 −2.8 %, silk1 −3.1 %: at this framing their fibers
+/// are under a pixel, and the halo that stands for the capped and dropped ones spreads their
+/// light thinner than the exact fibers' tail; neither the halo's reach nor the capped fibers'
+/// flyaways, drawn only over a pixel wide, changes it: eleventh pass), held within 4 % so that
+/// they get no worse. These
 /// eight seeds: luminance −0.4 … +1.3 %, covered −3.0 … +1.0 % (rayon3 −3.0, polyester1 −2.2,
 /// silk1 −0.5 %).
 #[test]
