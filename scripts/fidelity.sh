@@ -199,11 +199,18 @@ seeds() {
     local d="$OUT/$name/seeds"
     mkdir -p "$d"
     echo "== $name: $SEEDS seeds" >&2
-    local s
+    local s ex rt
     for s in $(seq 1 "$SEEDS"); do
-        "$FIBRA" reference --exact "$@" "${VIEW[@]}" --seed "$s" -o "$d/exact_s$s.png" 2> /dev/null
-        "$FIBRA" render "$@" "${VIEW[@]}" --seed "$s" -o "$d/rt_s$s.png" 2> /dev/null
-        "$FIBRA" compare --stats "$d/exact_s$s.png" "$d/rt_s$s.png" 2> /dev/null
+        # Seed 1 (the default) is the scene's own pair, seed 2 its second exact draw.
+        ex="$d/exact_s$s.png"
+        rt="$d/rt_s$s.png"
+        case "$s" in
+            1) ex="$OUT/$name/exact.png"; rt="$OUT/$name/rt.png" ;;
+            2) ex="$OUT/$name/exact_s2.png" ;;
+        esac
+        [ -f "$ex" ] || "$FIBRA" reference --exact "$@" "${VIEW[@]}" --seed "$s" -o "$ex" 2> /dev/null
+        [ -f "$rt" ] || "$FIBRA" render "$@" "${VIEW[@]}" --seed "$s" -o "$rt" 2> /dev/null
+        "$FIBRA" compare --stats "$ex" "$rt" 2> /dev/null
     done | awk -v name="$name" '
         { n++; lx += $2; lr += $3; cx += $4; cr += $5; lx2 += $2 * $2; lr2 += $3 * $3; cx2 += $4 * $4; cr2 += $5 * $5 }
         function var(s, s2) { return (s2 - s * s / n) / (n - 1) }

@@ -25,14 +25,17 @@ done
 KNIT=(--course-up --knit-colors stripes --stripe-rows 10)
 
 WANTED=("$@")
-NAMES=(knit_sample alien_sweater alien_sweater_closeup openwork_trellis knit_shirt knit_shirt_seam knit_turntable glove_studio glove_overcast)
-for w in "${WANTED[@]}"; do
-    [[ " ${NAMES[*]} " == *" $w "* ]] || { echo "error: no picture '$w' (one of: ${NAMES[*]})" >&2; exit 2; }
-done
+NAMES=()
+LISTING=1
 
-# picture FILE ARGS...: fibra render ARGS into docs/images/FILE, if asked for (or all are).
+# picture FILE ARGS...: fibra render ARGS into docs/images/FILE, if asked for (or all are);
+# while LISTING, only note its name.
 picture() {
     local file="$1"; shift
+    if [ "$LISTING" = 1 ]; then
+        NAMES+=("${file%.*}")
+        return 0
+    fi
     if [ "${#WANTED[@]}" -gt 0 ] && [[ " ${WANTED[*]} " != *" ${file%.*} "* ]]; then
         return 0
     fi
@@ -40,12 +43,22 @@ picture() {
     "$FIBRA" render "$@" -o "$OUT/$file"
 }
 
-picture knit_sample.png --width 720 --height 540
-picture alien_sweater.png "$BCC/alien_sweater.bcc" --width 720 --height 540
-picture alien_sweater_closeup.png "$BCC/alien_sweater.bcc" --width 560 --height 420 --target 0,0,11.5 --zoom 0.03
-picture openwork_trellis.png "$BCC/openwork_trellis_pattern.bcc" --width 720 --height 540
-picture knit_shirt.png "$SHIRT" "${KNIT[@]}" --azimuth -25 --elevation 15 --zoom 1.05
-picture knit_shirt_seam.png "$SHIRT" "${KNIT[@]}" --width 700 --height 500 --azimuth -25 --elevation 10 --zoom 0.15 --target 0,1.1,0.17
-picture knit_turntable.gif --turntable 24 --fps 10 --width 240 --height 180 --msaa 4 --elevation 15
-picture glove_studio.png "$BCC/glove.bcc" --env builtin:studio --shadows --self-shadows --width 720 --height 540
-picture glove_overcast.png "$BCC/glove.bcc" --env builtin:overcast --shadows --self-shadows --width 720 --height 540
+# Every picture, by the command that made it.
+pictures() {
+    picture knit_sample.png --width 720 --height 540
+    picture alien_sweater.png "$BCC/alien_sweater.bcc" --width 720 --height 540
+    picture alien_sweater_closeup.png "$BCC/alien_sweater.bcc" --width 560 --height 420 --target 0,0,11.5 --zoom 0.03
+    picture openwork_trellis.png "$BCC/openwork_trellis_pattern.bcc" --width 720 --height 540
+    picture knit_shirt.png "$SHIRT" "${KNIT[@]}" --azimuth -25 --elevation 15 --zoom 1.05
+    picture knit_shirt_seam.png "$SHIRT" "${KNIT[@]}" --width 700 --height 500 --azimuth -25 --elevation 10 --zoom 0.15 --target 0,1.1,0.17
+    picture knit_turntable.gif --turntable 24 --fps 10 --width 240 --height 180 --msaa 4 --elevation 15
+    picture glove_studio.png "$BCC/glove.bcc" --env builtin:studio --shadows --self-shadows --width 720 --height 540
+    picture glove_overcast.png "$BCC/glove.bcc" --env builtin:overcast --shadows --self-shadows --width 720 --height 540
+}
+
+pictures
+for w in "${WANTED[@]}"; do
+    [[ " ${NAMES[*]} " == *" $w "* ]] || { echo "error: no picture '$w' (one of: ${NAMES[*]})" >&2; exit 2; }
+done
+LISTING=0
+pictures
