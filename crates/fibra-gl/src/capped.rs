@@ -20,8 +20,8 @@
 use fibra_model::yarn::migration::{migration_period, migration_phase};
 use fibra_model::yarn::{FiberTable, PeriodKind, YarnConsts, PERIOD_TABLE_LEN};
 
-/// More migration periods than this within one patch: assumed to hold a flyaway (the shader's
-/// bound, yarn.tesc.glsl).
+/// More migration periods than this within one patch: assumed to hold a flyaway (the shader
+/// reads it as a define, yarn.tesc.glsl).
 pub const MAX_PERIODS_CHECKED: i32 = 8;
 
 /// Not counted yet.
@@ -105,7 +105,8 @@ impl CappedFlyaways {
             return true;
         }
         // The table entry of period p, as `fibra_model::yarn::fiber::period_entry` finds it.
-        let entry = |p: i32| (p as i64 + f.period_offset as i64).rem_euclid(128) as u32;
+        let len = PERIOD_TABLE_LEN as i64;
+        let entry = |p: i32| (p as i64 + f.period_offset as i64).rem_euclid(len) as u32;
         (first..=last).any(|p| (f.flyaways >> entry(p)) & 1 == 1)
     }
 

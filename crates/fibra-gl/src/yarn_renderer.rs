@@ -221,6 +221,10 @@ pub fn yarn_defines() -> ShaderDefines {
         .float("HAIR_NOISE_FREQUENCY", HAIR_NOISE_FREQUENCY)
         .int("MAX_SEGMENTS", MAX_SEGMENTS as i64)
         .int("MAX_ISOLINES", MAX_ISOLINES as i64)
+        .int(
+            "MAX_PERIODS_CHECKED",
+            crate::capped::MAX_PERIODS_CHECKED as i64,
+        )
         .int("ENV_MAX_LIGHTS", fibra_light::MAX_LIGHTS as i64)
         .int("HALO_LEVELS", crate::coverage::HALO_LEVELS as i64)
         .float(
@@ -333,14 +337,8 @@ pub fn yarn_programs(
 ) -> Result<YarnPrograms, GlError> {
     let main = yarn_program_with(gl, None, features)?;
     let stages = yarn_stages(false);
-    let flag = |f| features.defines().flag(f);
-    let capped = Program::with_sources(
-        gl,
-        &yarn_sources(),
-        &stages,
-        &flag("FIBRA_CAPPED_FLYAWAYS"),
-        None,
-    )?;
+    let capped_defines = features.defines().flag("FIBRA_CAPPED_FLYAWAYS");
+    let capped = Program::with_sources(gl, &yarn_sources(), &stages, &capped_defines, None)?;
     let halo = if features.halo {
         let defines = features.defines().flag("FIBRA_HALO_PASS");
         let build =
@@ -789,7 +787,8 @@ impl YarnRenderer {
         }
     }
 
-    /// The programs this renderer draws with: the main one, then the halo pass's.
+    /// The programs this renderer draws with: the main one, the capped fibers' flyaways', then
+    /// the halo pass's.
     fn programs(&self) -> impl Iterator<Item = &Program> {
         let halo = self.halo_programs.iter();
         std::iter::once(&self.program)
@@ -1417,8 +1416,8 @@ pub struct PassTimes {
 }
 
 /// What a draw of the yarn pass draws: the main pass's fibers and cores (or one whole-yarn
-/// ribbon per patch), the main program's draws of the capped fibers' flyaways (64 isolines a
-/// patch each), or one of the halo pass's two parts, one line per patch along the yarn's
+/// ribbon per patch), the capped program's draws of the capped fibers' flyaways (64 isolines
+/// a patch each), or one of the halo pass's two parts, one line per patch along the yarn's
 /// center (their draws hold that many times more patches), the second blended
 /// ([`YarnRenderer::issue`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -37,14 +37,15 @@ uniform bool yarn_level_in_halo_pass; // whole-yarn ribbons are drawn by the hal
 patch out vec4 tc_capped[MAX_ISOLINES / 4];
 
 // Whether fiber `index` has a loop or hair period within z ∈ [lo, hi] (its migration
-// periods there, yarn/fiber.glsl fiber_point_in_yarn; more than 8: assumed so).
+// periods there, yarn/fiber.glsl fiber_point_in_yarn; more than MAX_PERIODS_CHECKED: assumed
+// so). Twin: src/capped.rs.
 bool flyaway_within(int index, float lo, float hi) {
     FiberSample f = fiber_sample(index);
     float a = migration_phase(lo, yarn.fiber_pitch, yarn.migration_rate, f.theta0);
     float b = migration_phase(hi, yarn.fiber_pitch, yarn.migration_rate, f.theta0);
     int first = migration_period(min(a, b));
     int last = migration_period(max(a, b));
-    if (last - first > 8) {
+    if (last - first > MAX_PERIODS_CHECKED) {
         return true;
     }
     for (int p = first; p <= last; p++) {
