@@ -7,7 +7,9 @@
 //! the wrapped points. Per control point the CPU stores what the GPU cannot derive locally:
 //! yarn-space z (arc length from the curve start, scaled, plus the curve's offset) and the
 //! rotation-minimizing frame normal (no global up vector, no Frenet flips), and the rest pose's
-//! end speeds of the segments on either side (the slopes of z(t) inside a segment). Over an
+//! end speeds of the segments on either side (the slopes of z(t) inside a segment); an open
+//! curve's padding points hold the speeds [`FREE_END_SPEED`], so that the evaluation stage
+//! knows the yarn's free ends (the cores' end caps, `render/yarn.geom.glsl`). Over an
 //! animation z and the speeds are the rest pose's (reference §3.6): only positions and normals
 //! change from frame to frame ([`YarnData::control_points`]). The random per-fiber
 //! parameters and the per-period table (seed §8: loop radii in a texture, so loops need no
@@ -16,6 +18,10 @@
 use fibra_model::cloth::Cloth;
 use fibra_model::yarn::{PeriodKind, PERIOD_TABLE_LEN};
 use glam::Vec3;
+
+/// The speeds of an open curve's padding points (no segment starts or ends there, so no
+/// speed is read from them): a negative mark that says the curve ends freely next to them.
+pub const FREE_END_SPEED: f32 = -1.0;
 
 /// One control point as the vertex shader reads it (40 bytes).
 #[repr(C)]
@@ -67,8 +73,10 @@ impl YarnData {
                 let speed = |seg: isize, end: usize| {
                     if (0..segs as isize).contains(&seg) {
                         c.rest_speeds[seg as usize][end] / cloth.yarn_scale
-                    } else {
+                    } else if c.closed {
                         0.0
+                    } else {
+                        FREE_END_SPEED
                     }
                 };
                 vertices.push(GpuControlPoint {

@@ -148,6 +148,10 @@ pub struct RenderSettings {
     /// `capped_flyaway_weight_at`): extra draws of up to 64 isolines a patch over the patches
     /// near enough. Off: the core's texture alone stands for those fibers at full detail.
     pub capped_flyaways: bool,
+    /// Lengthen a core's or whole-yarn ribbon at a yarn's free end by the cover its fibers'
+    /// end shows past the ribbon's flat end, seen at an angle (render/yarn.geom.glsl
+    /// `end_cap_fill`). Off: the ribbons end flat at their center line's depth.
+    pub end_caps: bool,
     /// Wait for the GL at the end of each pass and time it ([`YarnRenderer::last_pass_times`]):
     /// each pass's share of the same frame, whatever else loads the machine (the frame
     /// itself a little slower for the waits).
@@ -195,6 +199,7 @@ impl Default for RenderSettings {
             patch_lists: true,
             time_passes: false,
             capped_flyaways: true,
+            end_caps: true,
         }
     }
 }
@@ -1217,6 +1222,7 @@ impl YarnRenderer {
         self.set("yarn_lod_px", s.yarn_lod_px)?;
         self.set("segment_px", s.segment_px)?;
         self.set("segment_bend", s.segment_bend_deg.to_radians())?;
+        self.set("end_caps", flag(s.end_caps))?;
         self.set("forced_segments", s.forced_segments as i32)?;
         self.set("fibers_limit", s.fibers_limit as i32)?;
         self.set("z_step", self.z_step())?;

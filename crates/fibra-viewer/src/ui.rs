@@ -299,6 +299,9 @@ fn switches(ui: &mut egui::Ui, st: &mut RenderSettings) {
             .on_hover_text(
             "close up, the loops and hairs of the fibers past the 64-isoline cap as real fibers",
         );
+        ui.checkbox(&mut st.end_caps, "end caps").on_hover_text(
+            "at a yarn's free end, the cores reach as far as their fibers' end seen at an angle",
+        );
     });
     ui.horizontal_wrapped(|ui| {
         ui.checkbox(&mut st.shadows, "shadows")

@@ -170,17 +170,15 @@ fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_on_the_trellis() 
 /// --seeds`: 160×120, one colour, yarn radius 0.1), as means over eight seeds of both the
 /// real-time and the exact pictures: one seed's covered fraction of a single yarn moves by 2 to
 /// 4 %, which would hide a 2 % bias or make one up. Luminance within 2 % for every preset; the
-/// covered fraction within 2 % but for the three presets FIDELITY.md's tenth pass finds short
-/// (over 32 seeds polyester1 −2.1 %, rayon3 −2.8 %, silk1 −3.1 %: at this framing their fibers
-/// are under a pixel, and the halo that stands for the capped and dropped ones spreads their
-/// light thinner than the exact fibers' tail; neither the halo's reach nor the capped fibers'
-/// flyaways, drawn only over a pixel wide, changes it: eleventh pass), held within 4 % so that
-/// they get no worse. These
-/// eight seeds: luminance −0.4 … +1.3 %, covered −3.0 … +1.0 % (rayon3 −3.0, polyester1 −2.2,
-/// silk1 −0.5 %).
+/// covered fraction within 2 % but for the two presets FIDELITY.md's twelfth pass finds at or
+/// past it (rayon3 −1.8 % over 32 seeds, silk1 −2.5 % over 128: the yarn's lower edge, where
+/// its cores are darker than its fibers), held within 4 % so that they get no worse. Before
+/// the cores' end caps polyester1, rayon3 and silk1 were short by 2.1, 2.8 and 3.1 % over 32
+/// seeds. These eight seeds: luminance −0.3 … +1.6 %, covered −2.0 … +1.6 % (rayon3 −2.0,
+/// polyester1 −1.8, silk1 −0.1 %).
 #[test]
 fn straight_yarns_send_the_light_of_their_exact_fibers_over_eight_seeds() {
-    const KNOWN_SHORT: [&str; 3] = ["polyester1", "rayon3", "silk1"];
+    const KNOWN_SHORT: [&str; 2] = ["rayon3", "silk1"];
     const SEEDS: u32 = 8;
     let dir = straight_dir();
     let d = dir.path();
@@ -276,4 +274,74 @@ fn capped_fibers_keep_their_flyaways_at_full_detail() {
         }
     }
     assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// Covered pixels of a 160×120 picture near the ends of the straight yarn: the six columns
+/// inside each end of `reference`'s covered columns and every column past them.
+fn covered_at_the_ends(d: &std::path::Path, reference: &str, test: &str) -> (u64, u64) {
+    let bg = fibra_gl::frame::background_rgba8();
+    let mask = |name: &str| -> Vec<bool> {
+        let (w, h, rgba) = fibra_gl::read_png(&d.join(name)).unwrap();
+        assert_eq!((w, h), (160, 120), "{name}");
+        rgba.chunks_exact(4)
+            .map(|p| (0..3).any(|i| p[i].abs_diff(bg[i]) > 8))
+            .collect()
+    };
+    let (r, t) = (mask(reference), mask(test));
+    let covered_column = |x: usize| (0..120).any(|y| r[y * 160 + x]);
+    let lo = (0..160).find(|&x| covered_column(x)).unwrap();
+    let hi = (0..160).rev().find(|&x| covered_column(x)).unwrap();
+    let near_an_end = |i: usize| i % 160 < lo + 6 || i % 160 + 6 > hi;
+    let count = |m: &[bool]| (0..m.len()).filter(|&i| m[i] && near_an_end(i)).count() as u64;
+    (count(&r), count(&t))
+}
+
+/// At a yarn's free end the cores reach as far as the fibers they stand for: the fibers end
+/// on a cross-section that the camera sees at an angle, so its near half reaches past the
+/// flat end of a camera-facing core (render/yarn.geom.glsl, the end caps). Straight yarns at
+/// the suite's framing (cores only; FIDELITY.md, twelfth pass), four seeds: the pixels covered
+/// near the two ends within 10 % of the exact fibers' (rayon3 −7.2 %, silk1 −1.9 %), where cores
+/// ending flat (`--no-end-caps`) left them 21.2 and 7.7 % short there (rayon3: 1.4 % of the yarn's
+/// covered pixels).
+#[test]
+fn cores_reach_the_fibers_ends_at_a_yarns_free_end() {
+    let dir = straight_dir();
+    let d = dir.path();
+    for preset in ["rayon3", "silk1"] {
+        let (mut exact, mut capped, mut flat) = (0, 0, 0);
+        for seed in ["1", "2", "3", "4"] {
+            let mut view = vec![
+                "straight.txt",
+                "--yarn",
+                preset,
+                "--yarn-radius",
+                "0.1",
+                "--seed",
+                seed,
+            ];
+            view.extend(SUITE_VIEW);
+            exact_against_real_time(d, &view);
+            let (x, c) = covered_at_the_ends(d, "ex.png", "rt.png");
+            let mut off = vec!["render", "-o", "flat.png", "--no-end-caps"];
+            off.extend(&view);
+            ok_in(d, &off);
+            let (_, f) = covered_at_the_ends(d, "ex.png", "flat.png");
+            exact += x;
+            capped += c;
+            flat += f;
+        }
+        let rel = |n: u64| n as f64 / exact as f64 - 1.0;
+        println!(
+            "{preset}: covered near the ends {exact} exact, {capped} ({:+.1} %) with end caps, {flat} ({:+.1} %) without",
+            100.0 * rel(capped),
+            100.0 * rel(flat)
+        );
+        assert!(rel(capped).abs() <= 0.10, "{preset}: {capped} vs {exact}");
+        if preset == "rayon3" {
+            assert!(
+                rel(flat) < -0.15,
+                "rayon3 without end caps: {flat} vs {exact}"
+            );
+        }
+    }
 }

@@ -15,3 +15,4 @@
     vec3 offset;
     vec3 yarn_offset;  // from the yarn axis, world directions, yarn units (ambient table)
     vec3 yarn_tangent;
+    float free_end;    // 1 where the yarn ends freely (an open curve's first or last point)

@@ -39,12 +39,26 @@ uniform bool show_regular;
 uniform bool show_loop;
 uniform bool show_hair;
 uniform float min_width_px; // ribbons never thinner than this many pixels (MSAA resolves them)
+uniform bool end_caps;      // lengthen cores and whole-yarn ribbons at free ends (main())
 
 bool kind_shown(float kind) {
     if (kind < 0.5 || kind > 3.5) return show_core;
     if (kind < 1.5) return show_regular;
     if (kind < 2.5) return show_loop;
     return show_hair;
+}
+
+// π/4: a half-ellipse's area over its bounding rectangle's (the cores' end caps, main()).
+const float END_CAP_AREA = 0.7853982;
+
+// How far a free end's cap reaches, in the end's depth (main()): the expected cover past the
+// ribbon's end line of fibers of optical depth τ through the end, over the cover the ribbon
+// shows, (1 − 2(1 − e^(−τ/2))/τ) / (1 − e^(−τ)); 1/4 for few fibers, 1 for many.
+float end_cap_fill(float tau) {
+    if (tau < 1e-3) {
+        return 0.25;
+    }
+    return (1.0 - 2.0 * (1.0 - exp(-0.5 * tau)) / tau) / (1.0 - exp(-tau));
 }
 
 #ifdef FIBRA_HALO_PASS
@@ -170,11 +184,47 @@ void main() {
         }
         half_ws[i] = half_w;
     }
+    // A core or whole-yarn ribbon ends flat at its center line's depth, where the fibers it
+    // stands for end on a cross-section across the yarn (semi-axes a across, b in depth). Seen
+    // at an angle, a row at v (in a) of that end reaches past the line by up to
+    // b·sqrt(1 − v²)·|T·V| along the yarn (T the yarn's tangent, V toward the camera), but only
+    // the fibers there deeper than that cover it: Beer-Lambert through the uniform fibers, at
+    // depth d past the line a pixel sees the share (D − d)/2D of the row's optical depth τ (D =
+    // the row's half-depth), so its expected cover integrates to D·(1 − 2(1 − e^(−τ/2))/τ), where
+    // the ribbon shows 1 − e^(−τ) (end_cap_fill). At a free end the ribbon is lengthened by
+    // that, averaged over the rows (π/4) with τ through the center: 2 N W / (π a) for N fibers W
+    // wide in an ellipse (FIDELITY.md, twelfth pass: the straight yarns' LOD pictures were a
+    // pixel short at each end). A ply's ribbon is a wide, the whole yarn's a disc.
+    vec3 caps[2] = vec3[2](vec3(0.0), vec3(0.0));
+    if (end_caps && (kind_is_core(kind) || kind_is_whole_yarn(kind))) {
+        bool core = kind_is_core(kind);
+        float depth_ratio = core
+            ? min(yarn.ellipse_short, yarn.ellipse_long) / max(max(yarn.ellipse_short, yarn.ellipse_long), 1e-9)
+            : 1.0;
+        for (int i = 0; i < 2; i++) {
+            if (te[i].free_end > 0.5) {
+                vec3 view = normalize(camera_position - te[i].position);
+                vec3 axis = te[i].yarn_tangent;
+                float along = dot(axis, view);
+                vec3 outward = axis - along * view;
+                float len = length(outward);
+                float a = half_ws[i];
+                float fibers = core
+                    ? float(yarn.fibers_per_ply) - lod_fiber_count(core_lambdas[i])
+                    : float(yarn.ply_count * yarn.fibers_per_ply);
+                float tau = 4.0 * fibers * yarn.fiber_radius / (FIBRA_PI * max(a, 1e-12));
+                if (len > 1e-6) {
+                    float reach = END_CAP_AREA * depth_ratio * a * abs(along) * end_cap_fill(tau);
+                    caps[i] = (i == 0 ? -1.0 : 1.0) * (reach / len) * outward;
+                }
+            }
+        }
+    }
 #ifndef FIBRA_HALO_PASS
     for (int i = 0; i < 2; i++) {
         for (int s = -1; s <= 1; s += 2) {
             float h = half_ws[i];
-            emit_vertex(i, te[i].position + float(s) * h * sides[i], sides[i], float(s) * v_spans[i] * h / max(h, 1e-12), kind, lambda, core_lambdas[i]);
+            emit_vertex(i, te[i].position + caps[i] + float(s) * h * sides[i], sides[i], float(s) * v_spans[i] * h / max(h, 1e-12), kind, lambda, core_lambdas[i]);
         }
     }
     EndPrimitive();
@@ -187,7 +237,7 @@ void main() {
             for (int s = -1; s <= 1; s += 2) {
                 float h = half_ws[i];
                 float outer = h + reach_world;
-                emit_vertex(i, te[i].position + float(s) * outer * sides[i], sides[i], float(s) * outer / max(h, 1e-12), kind, lambda, lambda);
+                emit_vertex(i, te[i].position + caps[i] + float(s) * outer * sides[i], sides[i], float(s) * outer / max(h, 1e-12), kind, lambda, lambda);
             }
         }
         EndPrimitive();

@@ -129,6 +129,11 @@ pub struct ViewArgs {
     /// pixels than its fibers).
     #[arg(long)]
     pub no_capped_flyaways: bool,
+    /// End the cores and whole-yarn ribbons flat at a yarn's free end, at their center line's
+    /// depth: the fibers' end, seen at an angle, reaches further (a straight yarn at a
+    /// distance is then about a pixel short at each end).
+    #[arg(long)]
+    pub no_end_caps: bool,
     /// With `--stats`: wait for each pass and print its wall time (main, halo ribbons, halo
     /// strips; the mean of the frames after the first): the passes' shares of the
     /// same frames, whatever else loads the machine.
@@ -137,7 +142,7 @@ pub struct ViewArgs {
     /// With `--frames N` (7 or more) and `--stats`: draw every second frame with this switch
     /// (no-halo: without the halo pass; no-patch-lists: each pass over every patch;
     /// no-segment-bend: segments by screen length alone; no-capped-flyaways: without the
-    /// capped fibers' flyaways) and print how much longer the other
+    /// capped fibers' flyaways; no-end-caps: ribbons ending flat) and print how much longer the other
     /// frames take than their neighbours with it (median and mean of the ratios): a
     /// comparison inside one process, whatever else loads the machine.
     #[arg(long, value_enum)]
@@ -208,6 +213,8 @@ pub enum Alternate {
     SegmentBend,
     #[value(name = "no-capped-flyaways")]
     CappedFlyaways,
+    #[value(name = "no-end-caps")]
+    EndCaps,
 }
 
 impl Alternate {
@@ -217,6 +224,7 @@ impl Alternate {
             Alternate::PatchLists => s.patch_lists = false,
             Alternate::SegmentBend => s.segment_bend_deg = 0.0,
             Alternate::CappedFlyaways => s.capped_flyaways = false,
+            Alternate::EndCaps => s.end_caps = false,
         }
     }
 
@@ -226,6 +234,7 @@ impl Alternate {
             Alternate::PatchLists => "no patch lists",
             Alternate::SegmentBend => "no bend segments",
             Alternate::CappedFlyaways => "no capped flyaways",
+            Alternate::EndCaps => "no end caps",
         }
     }
 }
@@ -366,6 +375,7 @@ impl ViewArgs {
             ambient: !self.no_ambient,
             time_passes: self.pass_times,
             capped_flyaways: !self.no_capped_flyaways,
+            end_caps: !self.no_end_caps,
             lod_width_px: self.lod_px,
             yarn_lod_px: self.yarn_lod_px,
             segment_px: self.segment_px,
