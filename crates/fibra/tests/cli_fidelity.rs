@@ -53,6 +53,21 @@ fn straight_dir() -> tempfile::TempDir {
     dir
 }
 
+/// The suite's view of [`straight_dir`]'s yarn of `preset` at `seed`.
+fn straight_view<'a>(preset: &'a str, seed: &'a str) -> Vec<&'a str> {
+    let mut view = vec![
+        "straight.txt",
+        "--yarn",
+        preset,
+        "--yarn-radius",
+        "0.1",
+        "--seed",
+        seed,
+    ];
+    view.extend(SUITE_VIEW);
+    view
+}
+
 /// (FLIP, luminance of the reference, of the test, covered fraction of the reference, of the test).
 fn stats(dir: &std::path::Path, reference: &str, test: &str) -> [f64; 5] {
     let (out, _) = ok_in(dir, &["compare", "--stats", reference, test]);
@@ -188,16 +203,7 @@ fn straight_yarns_send_the_light_of_their_exact_fibers_over_eight_seeds() {
         let mut sums = [0.0f64; 4];
         for seed in 1..=SEEDS {
             let seed = seed.to_string();
-            let mut view = vec![
-                "straight.txt",
-                "--yarn",
-                preset,
-                "--yarn-radius",
-                "0.1",
-                "--seed",
-                &seed,
-            ];
-            view.extend(SUITE_VIEW);
+            let view = straight_view(preset, &seed);
             let [_, lx, lr, cx, cr] = exact_against_real_time(d, &view);
             assert!(cx > 0.05, "the {preset} yarn is drawn (seed {seed})");
             for (sum, v) in sums.iter_mut().zip([lx, lr, cx, cr]) {
@@ -310,16 +316,7 @@ fn cores_reach_the_fibers_ends_at_a_yarns_free_end() {
     for preset in ["rayon3", "silk1"] {
         let (mut exact, mut capped, mut flat) = (0, 0, 0);
         for seed in ["1", "2", "3", "4"] {
-            let mut view = vec![
-                "straight.txt",
-                "--yarn",
-                preset,
-                "--yarn-radius",
-                "0.1",
-                "--seed",
-                seed,
-            ];
-            view.extend(SUITE_VIEW);
+            let view = straight_view(preset, seed);
             exact_against_real_time(d, &view);
             let (x, c) = covered_at_the_ends(d, "ex.png", "rt.png");
             let mut off = vec!["render", "-o", "flat.png", "--no-end-caps"];
