@@ -200,6 +200,20 @@ mod tests {
             cloth.curves[1].points[0].to_array()
         );
         assert!(d.vertices[c1 + 9].z > d.vertices[c1 + 8].z);
+        // The speeds each patch reads (its second point's first, its third point's second)
+        // are real; an open curve's padding points mark its free ends (the first patch's
+        // first point, the last patch's fourth), a closed curve's do not.
+        let speeds = |v: u32| d.vertices[v as usize].speeds;
+        for patch in d.indices.chunks(4) {
+            assert!(speeds(patch[1])[0] > 0.0 && speeds(patch[2])[1] > 0.0);
+        }
+        let last_open = &d.indices[4 * 4..5 * 4];
+        assert_eq!(speeds(d.indices[0])[0], FREE_END_SPEED);
+        assert_eq!(speeds(last_open[3])[0], FREE_END_SPEED);
+        let first_closed = &d.indices[5 * 4..6 * 4];
+        let last_closed = &d.indices[12 * 4..13 * 4];
+        assert_eq!(speeds(first_closed[0])[0], 0.0);
+        assert_eq!(speeds(last_closed[3])[0], 0.0);
         assert_eq!(d.fiber_table.len(), 225 * 8);
         assert_eq!(d.period_table.len(), 225 * PERIOD_TABLE_LEN * 4);
     }

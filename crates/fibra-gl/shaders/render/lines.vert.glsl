@@ -30,7 +30,6 @@ void main() {
     te.fiber = 0.0;
     te.t = 0.0;
     te.patch_id = 0.0;
-    te.free_end = 0.0; // fibers have no end caps (only cores and whole-yarn ribbons)
     // Where the fiber lies in its ply's cross-section, world, in ply half-widths (self-shadows).
     te.offset = offset_in.xyz * LINES_OFFSET_RANGE;
     // Where the fiber lies relative to the yarn axis, world directions, yarn units, and the

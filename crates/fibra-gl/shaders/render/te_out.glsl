@@ -7,7 +7,7 @@
     float ply;
     float radial;
     float z;
-    float curve;
+    float curve;       // the curve's index, + FREE_END_MARK where the yarn ends freely (read rounded)
     float lambda;
     float fiber;
     float t;
@@ -15,4 +15,3 @@
     vec3 offset;
     vec3 yarn_offset;  // from the yarn axis, world directions, yarn units (ambient table)
     vec3 yarn_tangent;
-    float free_end;    // 1 where the yarn ends freely (an open curve's first or last point)

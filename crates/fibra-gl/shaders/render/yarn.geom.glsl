@@ -202,7 +202,7 @@ void main() {
             ? min(yarn.ellipse_short, yarn.ellipse_long) / max(max(yarn.ellipse_short, yarn.ellipse_long), 1e-9)
             : 1.0;
         for (int i = 0; i < 2; i++) {
-            if (te[i].free_end > 0.5) {
+            if (is_free_end(te[i].curve)) {
                 vec3 view = normalize(camera_position - te[i].position);
                 vec3 axis = te[i].yarn_tangent;
                 float along = dot(axis, view);

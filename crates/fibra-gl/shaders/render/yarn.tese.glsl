@@ -59,9 +59,11 @@ void main() {
     te.offset = v.offset;
     te.yarn_offset = v.yarn_offset;
     te.yarn_tangent = v.yarn_tangent;
-    // An open curve's padding points hold negative speeds (src/yarn_data.rs FREE_END_SPEED).
+    // An open curve's padding points hold negative speeds (src/yarn_data.rs FREE_END_SPEED):
+    // a free end is marked in the curve's index, which is read rounded (a varying of its own
+    // cost 3 % of the glove's far frame in instructions: FIDELITY.md, twelfth pass).
     bool free_start = gl_TessCoord.x == 0.0 && tc_speeds[0].x < 0.0;
     bool free_finish = gl_TessCoord.x == 1.0 && tc_speeds[3].x < 0.0;
-    te.free_end = free_start || free_finish ? 1.0 : 0.0;
+    te.curve += free_start || free_finish ? FREE_END_MARK : 0.0;
     gl_Position = clip_from_world * vec4(v.position, 1.0);
 }

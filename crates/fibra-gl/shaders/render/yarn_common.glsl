@@ -22,6 +22,14 @@ const bool HALO_PASS = false;
 
 // Whether a primitive of kind `kind` is a core, or a whole-yarn ribbon (kind 4, or the halo
 // pass's strips, kind 5, shaded as one).
+// A yarn's free end is marked in the curve index its vertex carries (yarn.tese.glsl), which
+// every reader rounds: the end caps of yarn.geom.glsl.
+const float FREE_END_MARK = 0.25;
+
+bool is_free_end(float curve) {
+    return fract(curve) > 0.5 * FREE_END_MARK;
+}
+
 bool kind_is_core(float kind) {
     return !HALO_PASS && kind < 0.5;
 }
