@@ -93,8 +93,13 @@ pub fn render_frame(
     Ok((rgba, results))
 }
 
-/// Fraction of pixels of `rgba` whose colour differs from `background` by more than
-/// `threshold` in some channel (alpha ignored): the image's foreground coverage.
+/// Whether an RGBA8 `pixel`'s colour differs from `background` by more than `threshold` in
+/// some channel (alpha ignored): a foreground pixel.
+pub fn is_foreground(pixel: &[u8], background: [u8; 4], threshold: u8) -> bool {
+    (0..3).any(|i| pixel[i].abs_diff(background[i]) > threshold)
+}
+
+/// Fraction of pixels of `rgba` that are [`is_foreground`]: the image's foreground coverage.
 pub fn foreground_fraction(rgba: &[u8], background: [u8; 4], threshold: u8) -> f64 {
     let pixels = rgba.len() / 4;
     if pixels == 0 {
@@ -102,7 +107,7 @@ pub fn foreground_fraction(rgba: &[u8], background: [u8; 4], threshold: u8) -> f
     }
     let fg = rgba
         .chunks_exact(4)
-        .filter(|p| (0..3).any(|i| p[i].abs_diff(background[i]) > threshold))
+        .filter(|p| is_foreground(p, background, threshold))
         .count();
     fg as f64 / pixels as f64
 }

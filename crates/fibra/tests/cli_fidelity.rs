@@ -186,8 +186,8 @@ fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_on_the_trellis() 
 /// real-time and the exact pictures: one seed's covered fraction of a single yarn moves by 2 to
 /// 4 %, which would hide a 2 % bias or make one up. Luminance within 2 % for every preset; the
 /// covered fraction within 2 % but for the two presets FIDELITY.md's twelfth pass finds at or
-/// past it (rayon3 −1.8 % over 32 seeds, silk1 −2.5 % over 128: the yarn's lower edge, where
-/// its cores are darker than its fibers), held within 4 % so that they get no worse. Before
+/// past it (rayon3 −1.8 % over 32 seeds, silk1 −2.5 % over 128: the yarn's edges, where λ
+/// lies between about 0.7 and 1), held within 4 % so that they get no worse. Before
 /// the cores' end caps polyester1, rayon3 and silk1 were short by 2.1, 2.8 and 3.1 % over 32
 /// seeds. These eight seeds: luminance −0.3 … +1.6 %, covered −2.0 … +1.6 % (rayon3 −2.0,
 /// polyester1 −1.8, silk1 −0.1 %).
@@ -282,7 +282,8 @@ fn capped_fibers_keep_their_flyaways_at_full_detail() {
     assert!(failures.is_empty(), "{failures:?}");
 }
 
-/// Covered pixels of a 160×120 picture near the ends of the straight yarn: the six columns
+/// Covered pixels (as `fibra compare --stats` counts them: a channel more than 8/255 off the
+/// background) of a 160×120 picture near the ends of the straight yarn: the six columns
 /// inside each end of `reference`'s covered columns and every column past them.
 fn covered_at_the_ends(d: &std::path::Path, reference: &str, test: &str) -> (u64, u64) {
     let bg = fibra_gl::frame::background_rgba8();
@@ -290,7 +291,7 @@ fn covered_at_the_ends(d: &std::path::Path, reference: &str, test: &str) -> (u64
         let (w, h, rgba) = fibra_gl::read_png(&d.join(name)).unwrap();
         assert_eq!((w, h), (160, 120), "{name}");
         rgba.chunks_exact(4)
-            .map(|p| (0..3).any(|i| p[i].abs_diff(bg[i]) > 8))
+            .map(|p| fibra_gl::frame::is_foreground(p, bg, 8))
             .collect()
     };
     let (r, t) = (mask(reference), mask(test));

@@ -194,7 +194,8 @@ void main() {
     // the ribbon shows 1 − e^(−τ) (end_cap_fill). At a free end the ribbon is lengthened by
     // that, averaged over the rows (π/4) with τ through the center: 2 N W / (π a) for N fibers W
     // wide in an ellipse (FIDELITY.md, twelfth pass: the straight yarns' LOD pictures were a
-    // pixel short at each end). A ply's ribbon is a wide, the whole yarn's a disc.
+    // pixel short at each end). A ply's cross-section is its ellipse scaled to the ribbon's
+    // half-width a (depth b = a·e_short/e_long), the whole yarn's a disc (b = a).
     vec3 caps[2] = vec3[2](vec3(0.0), vec3(0.0));
     if (end_caps && (kind_is_core(kind) || kind_is_whole_yarn(kind))) {
         bool core = kind_is_core(kind);

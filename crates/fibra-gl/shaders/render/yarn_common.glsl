@@ -20,8 +20,6 @@ const int HALO_PART = 2;
 const bool HALO_PASS = false;
 #endif
 
-// Whether a primitive of kind `kind` is a core, or a whole-yarn ribbon (kind 4, or the halo
-// pass's strips, kind 5, shaded as one).
 // A yarn's free end is marked in the curve index its vertex carries (yarn.tese.glsl), which
 // every reader rounds: the end caps of yarn.geom.glsl.
 const float FREE_END_MARK = 0.25;
@@ -30,6 +28,8 @@ bool is_free_end(float curve) {
     return fract(curve) > 0.5 * FREE_END_MARK;
 }
 
+// Whether a primitive of kind `kind` is a core, or a whole-yarn ribbon (kind 4, or the halo
+// pass's strips, kind 5, shaded as one).
 bool kind_is_core(float kind) {
     return !HALO_PASS && kind < 0.5;
 }
