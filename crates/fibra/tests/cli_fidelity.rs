@@ -186,8 +186,9 @@ fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_on_the_trellis() 
 /// real-time and the exact pictures: one seed's covered fraction of a single yarn moves by 2 to
 /// 4 %, which would hide a 2 % bias or make one up. Luminance within 2 % for every preset; the
 /// covered fraction within 2 % but for the two presets FIDELITY.md's twelfth pass finds at or
-/// past it (rayon3 −1.8 % over 32 seeds, silk1 −2.5 % over 128: the yarn's edges, where λ
-/// lies between about 0.7 and 1), held within 4 % so that they get no worse. Before
+/// past it (rayon3 −1.8 % over 32 seeds, silk1 −2.5 % over 128: the rows just past the yarn's
+/// edges, where its halo touches too few pixels, FIDELITY.md's thirteenth pass), held within 4 %
+/// so that they get no worse. Before
 /// the cores' end caps polyester1, rayon3 and silk1 were short by 2.1, 2.8 and 3.1 % over 32
 /// seeds. These eight seeds: luminance −0.3 … +1.6 %, covered −2.0 … +1.6 % (rayon3 −2.0,
 /// polyester1 −1.8, silk1 −0.1 %).
