@@ -232,6 +232,7 @@ pub fn yarn_defines() -> ShaderDefines {
         )
         .int("ENV_MAX_LIGHTS", fibra_light::MAX_LIGHTS as i64)
         .int("HALO_LEVELS", crate::coverage::HALO_LEVELS as i64)
+        .int("TOUCH_SCALES", crate::coverage::TOUCH_SCALES as i64)
         .float(
             "CAPPED_HALO_LOD_WIDTHS",
             crate::coverage::CAPPED_HALO_LOD_WIDTHS,
@@ -447,6 +448,8 @@ pub struct YarnRenderer {
     /// Across a ply: covered fraction (the LOD cores' alpha-to-coverage), and the AO and the
     /// height of the fiber seen first (what a λ < 1 core stands for).
     coverage: PlyCoverage,
+    /// The coverage's touch rates by samples per pixel (set_uniforms).
+    touch: std::cell::RefCell<Vec<(u32, crate::coverage::TouchRates)>>,
 }
 
 /// Create and fill a 2D texture.
@@ -686,6 +689,7 @@ impl YarnRenderer {
                 gpu_bytes,
                 curve_count: curves,
                 coverage: PlyCoverage::new(cloth),
+                touch: std::cell::RefCell::new(Vec::new()),
             };
             crate::check_gl_error(gl, "uploading the cloth")?;
             Ok(r)
@@ -1250,6 +1254,28 @@ impl YarnRenderer {
             self.set(&format!("halo_profiles[{i}]"), *c)?;
         }
         self.set("yarn_halo_reach", cov.yarn_halo_reach)?;
+        self.set("yarn_halo_start", cov.yarn_halo_start)?;
+        // The touch rates for the bound framebuffer's samples per pixel, measured once per count.
+        let samples = unsafe { self.gl.get_parameter_i32(glow::SAMPLES) }.max(1) as u32;
+        let mut cache = self.touch.borrow_mut();
+        let i = match cache.iter().position(|(n, _)| *n == samples) {
+            Some(i) => i,
+            None => {
+                cache.push((samples, cov.touch(samples)));
+                cache.len() - 1
+            }
+        };
+        let touch = &cache[i].1;
+        for (i, r) in touch.halo.iter().flatten().flatten().enumerate() {
+            self.set(&format!("halo_touch_rates[{i}]"), *r)?;
+        }
+        for (i, r) in touch.ply.iter().flatten().flatten().enumerate() {
+            self.set(&format!("ply_touch_rates[{i}]"), *r)?;
+        }
+        drop(cache);
+        for (i, q) in cov.ply_undrawn.iter().flatten().enumerate() {
+            self.set(&format!("ply_undrawn[{i}]"), *q)?;
+        }
         for (i, a) in cov.ply_visible_ao.iter().enumerate() {
             self.set(&format!("ply_visible_ao[{i}]"), *a)?;
         }

@@ -5,11 +5,12 @@
 //!
 //! A 4×3 knit swatch at 160×120 from half the framing distance (fibers partly real) to four
 //! times it (whole-yarn ribbons), the fidelity suite's three trellis views (shared data), and
-//! its straight yarns of the nine presets over eight seeds, and at full detail with the capped
+//! its straight yarns of the nine presets over 32 seeds, and at full detail with the capped
 //! fibers' flyaways.
-//! Issue 8 asks for 2 % on both, and both are held to it: the swatch reaches −1.1, −1.3, −0.5
-//! and +0.4 % in luminance and +0.8, −0.7, +0.2 and +1.5 % in covered fraction at ½×, 1×, 2×
-//! and 4× the framing distance (FIDELITY.md, ninth pass). The first LOD renderer was 22 %
+//! Issue 8 asks for 2 % on both, and both are held to it: the swatch reaches −0.7, −0.7, +0.1
+//! and +0.3 % in luminance and +1.4, +1.6, +1.3 and +0.8 % in covered fraction at ½×, 1×, 2×
+//! and 4× the framing distance (FIDELITY.md, fourteenth pass; one seed, which moves the
+//! covered fraction by about ±1.7 %). The first LOD renderer was 22 %
 //! short in coverage and 14 % in luminance at the framed view; without the flyaways' sparse
 //! halo beyond the cores and the whole-yarn ribbons the covered fraction was −0.1, −2.2, −3.2
 //! and −2.3 %, and with the halo but the pixels astride a widened ribbon's edge shaded as halo
@@ -162,7 +163,7 @@ fn without_the_halo_distant_cloth_covers_fewer_pixels() {
 /// The same on a real yarn-level model at the fidelity suite's three trellis views
 /// (`scripts/fidelity.sh --ci`: 160×120, one colour; the yarn 40 px, 12 px wide and the whole
 /// model), where the close view draws every fiber the isolines hold and the capped ones' halo
-/// (FIDELITY.md, ninth pass: −1.3, −1.9, +0.5 % in luminance and −0.6, −0.6, +0.4 % in
+/// (FIDELITY.md, fourteenth pass: −0.9, −1.3, −0.0 % in luminance and −0.2, +0.1, +0.0 % in
 /// covered fraction; the close view was −2.2 / −1.2 % before the capped fibers' halo).
 #[test]
 fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_on_the_trellis() {
@@ -182,20 +183,17 @@ fn real_time_luminance_and_coverage_stay_near_the_exact_fibers_on_the_trellis() 
 }
 
 /// The fidelity suite's straight yarns, one of each fitted preset (`scripts/fidelity.sh
-/// --seeds`: 160×120, one colour, yarn radius 0.1), as means over eight seeds of both the
+/// --seeds`: 160×120, one colour, yarn radius 0.1), as means over 32 seeds of both the
 /// real-time and the exact pictures: one seed's covered fraction of a single yarn moves by 2 to
-/// 4 %, which would hide a 2 % bias or make one up. Luminance within 2 % for every preset; the
-/// covered fraction within 2 % but for the two presets FIDELITY.md's twelfth pass finds at or
-/// past it (rayon3 −1.8 % over 32 seeds, silk1 −2.5 % over 128: the rows just past the yarn's
-/// edges, where its halo touches too few pixels, FIDELITY.md's thirteenth pass), held within 4 %
-/// so that they get no worse. Before
-/// the cores' end caps polyester1, rayon3 and silk1 were short by 2.1, 2.8 and 3.1 % over 32
-/// seeds. These eight seeds: luminance −0.3 … +1.6 %, covered −2.0 … +1.6 % (rayon3 −2.0,
-/// polyester1 −1.8, silk1 −0.1 %).
+/// 4 %, and eight seeds' mean by about 1.3 % (standard error), which would hide a 2 % bias or
+/// make one up. Luminance and covered fraction within 2 % for every preset. These seeds:
+/// luminance −0.5 … +1.3 %, covered −1.3 … +1.7 % (polyester1 −1.3, rayon1 +1.7, rayon4
+/// +1.7 %; FIDELITY.md, fourteenth pass). Before the halo and the cores were drawn as sparsely
+/// as the fibers touch pixels, silk1 was −2.7 % and rayon3 −1.8 %; before the cores' end caps
+/// polyester1, rayon3 and silk1 were short by 2.1, 2.8 and 3.1 %.
 #[test]
-fn straight_yarns_send_the_light_of_their_exact_fibers_over_eight_seeds() {
-    const KNOWN_SHORT: [&str; 2] = ["rayon3", "silk1"];
-    const SEEDS: u32 = 8;
+fn straight_yarns_send_the_light_of_their_exact_fibers_over_32_seeds() {
+    const SEEDS: u32 = 32;
     let dir = straight_dir();
     let d = dir.path();
     let mut failures = Vec::new();
@@ -218,11 +216,7 @@ fn straight_yarns_send_the_light_of_their_exact_fibers_over_eight_seeds() {
             100.0 * dl,
             100.0 * dc
         );
-        let coverage_tolerance = match KNOWN_SHORT.contains(&preset) {
-            true => 2.0 * COVERAGE_TOLERANCE,
-            false => COVERAGE_TOLERANCE,
-        };
-        failures.extend(off_by(preset, dl, dc, coverage_tolerance));
+        failures.extend(off_by(preset, dl, dc, COVERAGE_TOLERANCE));
     }
     assert!(failures.is_empty(), "{failures:?}");
 }

@@ -34,21 +34,6 @@ uniform sampler2D core_normal_depth;   // rg normal.xy, b depth, a coverage
 uniform sampler2D core_direction_radial; // rg direction (across, along), b radial, a coverage
 uniform bool depth_only;             // the shadow-map pass: coverage only
 
-// A core's covered fraction at texture coordinates uv (its λ², k): within the core's own
-// extent (|uv.y| ≤ v_span) the texture's fibrous silhouette at full detail (texture_alpha:
-// the texture's coverage there), blended as fibers drop out to what the ply's fibers cover
-// across it, seen at cos ψ; nothing past it (the halo past the yarn is the halo pass's).
-// x_ply: where uv lies across the ply, in E.
-float core_alpha(vec2 uv, float core_lambda, float cos_psi, float texture_alpha, out float x_ply) {
-    float k = core_lambda * core_lambda;
-    float v_span = core_v_span(core_lambda);
-    x_ply = abs(uv.y) / v_span * core_half_width_at(core_lambda) / yarn.ply_half_width;
-    if (abs(uv.y) > v_span) {
-        return 0.0;
-    }
-    return mix(coverage_at(x_ply, cos_psi), step(0.5, texture_alpha), k);
-}
-
 // cos ψ of a core's fragment: the view against its ply's radial direction, both across the
 // yarn (the ply's ellipse has its short axis along the radial, Zhao et al. 2016 Eq. 4); −1
 // for a ply on the yarn's axis (no radial direction: the profile's mean over every ψ).
@@ -61,37 +46,60 @@ float core_cos_psi(vec3 V) {
     return lr < 1e-6 * yarn.ply_half_width || lw < 1e-6 ? -1.0 : abs(dot(r, w)) / (lr * lw);
 }
 
-// How a pixel shows fibers narrower than it that cover the fraction α of it: a core that
-// stands for its ply's fibers (λ < 1), and the halo of flyaways beyond a ply or a yarn.
+// How a pixel shows the halo's fibers, narrower than it, that cover the fraction α of it.
 // Alpha-to-coverage alone spreads α evenly, every pixel its share of samples, so a sparse
-// fringe or halo touches every pixel it crosses (the swatch's distant views covered 4 % more
-// pixels than the exact fibers without their flyaways, FIDELITY.md). Fibers do not: fibers
-// w pixels wide that cover α of a pixel cross it α/w times on average, so (Poisson) a pixel
-// shows none of them with probability exp(−α/w), and those they cross are covered by α/P.
-// Each pixel is drawn once, where its center falls in a cell of the ply's cross-section and
-// length (a fiber's diameter across, HALO_CELL_LENGTH along: fixed on the cloth, so the
-// pattern moves with it), and covered through alpha-to-coverage by α/P with probability
-// P = max(1 − exp(−α/w), α) (at most α·samples, so that a covered pixel keeps a sample):
-// the same light on average, and about the pixels the fibers touch. w is FIBER_BUNDLE fibers
-// wide, fitted: the fibers at a ply's rim and its flyaways cross a pixel fewer times than
-// independent fibers would (neighbours run side by side, and one covered sample of a dark
-// fiber may not show), measured on the swatch against the exact fibers at ½×, 1×, 2× and 4×
-// the framing distance. With cells four fibers long: one fiber +2.9 to +5.3 % covered
-// pixels, three within 1.8 %, six −2.2 %; but close up the halo was a dust of dots where
-// the exact flyaways are strokes. Sixteen long draws short strokes along the yarn, and with
-// w 2.5 fibers gives +0.7, +0.4, −1.3, +0.8 % (three: −2.1 % at 2×) (FIDELITY.md).
+// halo touches every pixel it crosses (the swatch's distant views covered 4 % more pixels
+// than the exact fibers without their flyaways, FIDELITY.md). Fibers do not: a pixel holds
+// some of them with a probability P ≥ α, measured on the yarn model's fibers for the pixel's
+// size (yarn_common.glsl halo_touch_at: `rate` = −ln(1 − P), thinned by the halo's weight and
+// the pixel's share of it), and then they cover α/P of it on average. Each pixel is drawn
+// once, where its center falls in a cell of the ply's cross-section and length (a fiber's
+// diameter across, HALO_CELL_LENGTH along: fixed on the cloth, so the pattern moves with it),
+// and covered through alpha-to-coverage by α/P with probability P (at most α·samples, so
+// that a covered pixel keeps a sample): the same light on average, and the pixels the fibers
+// touch. (P was first taken as Poisson, 1 − exp(−α/w) for fibers w wide, with w 2.5 fibers
+// fitted on the swatch: silk1's straight yarn then covered 2.5 % fewer pixels than its fibers
+// and with one fiber rayon1's 3.4 % more, FIDELITY.md, thirteenth pass.) Cells sixteen fibers
+// long draw short strokes along the yarn where single cells were a dust of dots close up.
 const float HALO_CELL_LENGTH = 16.0;
-const float FIBER_BUNDLE = 2.5;
 
-float sparse_alpha(vec2 uv, float x_ply, float alpha) {
-    float w = FIBER_BUNDLE * 2.0 * yarn.fiber_radius * pixels_per_unit_at_1 / max(length(camera_position - gs.position), 1e-6);
-    float p = min(max(1.0 - exp(-alpha / max(w, 1e-3)), alpha), alpha * float(max(gl_NumSamples, 1)));
+float sparse_alpha(vec2 uv, float x_ply, float alpha, float rate) {
+    float p = min(max(1.0 - exp(-rate), alpha), alpha * float(max(gl_NumSamples, 1)));
     float cell_x = 2.0 * yarn.fiber_radius / (yarn.ply_half_width * yarn.yarn_scale);
     float cell_z = HALO_CELL_LENGTH * cell_x * yarn.ply_half_width / yarn.fiber_pitch;
     uint key = hash_u32(uint(gs.curve + 0.5) * 8u + uint(gs.ply + 0.5));
     ivec2 cell = ivec2(floor(uv.x / cell_z), floor(sign(uv.y) * x_ply / cell_x));
     uint h = hash_u32(key ^ hash_u32(uint(cell.x) ^ hash_u32(uint(cell.y) + 0x9e3779b9u)));
     return float(h >> 8) * (1.0 / 16777216.0) < p ? alpha / max(p, 1e-6) : 0.0;
+}
+
+// A core's covered fraction at texture coordinates uv (its λ², k): within the core's own
+// extent (|uv.y| ≤ v_span) the texture's fibrous silhouette at full detail (texture_alpha:
+// the texture's coverage there), blended as fibers drop out to what the ply's fibers cover
+// across it, seen at cos ψ, and as sparsely as they touch the pixels there (sparse_alpha,
+// ply_touch_at); nothing past it (the halo past the yarn is the halo pass's). x_ply: where uv
+// lies across the ply, in E.
+float core_alpha(vec2 uv, float core_lambda, float cos_psi, float texture_alpha, out float x_ply) {
+    float k = core_lambda * core_lambda;
+    float v_span = core_v_span(core_lambda);
+    x_ply = abs(uv.y) / v_span * core_half_width_at(core_lambda) / yarn.ply_half_width;
+    bool past = abs(uv.y) > v_span;
+    if (past && x_ply >= 1.0) {
+        return 0.0;
+    }
+    float pixel_fibers = length(camera_position - gs.position) / (pixels_per_unit_at_1 * 2.0 * yarn.fiber_radius);
+    float rate, share;
+    ply_undrawn_at(halo_level_of(core_lambda), x_ply, pixel_fibers, rate, share);
+    float seen = coverage_at(x_ply, cos_psi);
+    float mean = coverage_at(x_ply, -1.0);
+    // The rates are over every view: the fibers cross a pixel as often as they cover it.
+    rate *= mean > 0.0 ? seen / mean : 1.0;
+    float c = seen * share;
+    if (!past && texture_alpha >= 0.5) {
+        // On a fiber of the texture: covered by it (k) and by the others (1 − k).
+        return mix(c, 1.0, k);
+    }
+    return sparse_alpha(uv, x_ply, (1.0 - k) * c, (1.0 - k) * rate);
 }
 
 // The pixel's samples (at most 16, one bit each in a mask), and the mask of them all.
@@ -139,28 +147,32 @@ int some_samples(int mask, float share, float u) {
 
 #ifdef FIBRA_HALO_PASS
 // The halo's α/P at v past a yarn's radius where the pixel shows a flyaway, else 0
-// (sparse_alpha), of a share of the pixel: the whole yarn's halo at x = 1 + (distance − R)/E
-// (v is in yarn radii R, held at the radius for the center of a pixel astride it), past cores
+// (sparse_alpha), of a share of the pixel: the whole yarn's halo at x = 1 + (distance − S)/E,
+// S where it starts (yarn_halo_start; v is in yarn radii R, held at S for the center of a
+// pixel astride it: on a widened ribbon, whose own width is R, |v| > 1 there), past cores
 // (kind 5) of the fibers not drawn there (yarn.geom.glsl).
 float halo_alpha_at(float v, float share) {
-    float x = 1.0 + max(abs(v) - 1.0, 0.0) * yarn.yarn_half_width / yarn.ply_half_width;
+    float x = 1.0 + max(abs(v) - yarn_halo_start, 0.0) * yarn.yarn_half_width / yarn.ply_half_width;
     int i = min(int(gs.halo_level), HALO_LEVELS - 2);
-    float a = gs.halo_weight * mix(halo_level_at(i, x), halo_level_at(i + 1, x), gs.halo_level - float(i));
-    return sparse_alpha(vec2(gs.uv.x, v), x, a * share);
+    float t = gs.halo_level - float(i);
+    float a = gs.halo_weight * mix(halo_level_at(i, x), halo_level_at(i + 1, x), t);
+    float pixel_fibers = length(camera_position - gs.position) / (pixels_per_unit_at_1 * 2.0 * yarn.fiber_radius);
+    float rate = gs.halo_weight * share * mix(halo_touch_at(i, x, pixel_fibers), halo_touch_at(i + 1, x, pixel_fibers), t);
+    return sparse_alpha(vec2(gs.uv.x, v), x, a * share, rate);
 }
 #endif
 
 #ifdef FIBRA_HALO_PAST_CORES
 // A strip past cores is rasterized at pixel centers and blended over the pixel's samples
 // (YarnRenderer::issue), drawn about a pixel past the halo (yarn.geom.glsl): a pixel shows
-// the halo of the share of it that lies within [R, R + reach] across (its
-// footprint in v, |∂v/∂x| + |∂v/∂y| wide), at the middle of that share: the fibers of that
+// the halo of the share of it that lies within [S, S + reach] across (S where the halo
+// starts; its footprint in v, |∇v| wide), at the middle of that share: the fibers of that
 // share cross it (sparse_alpha), the light of the share when they do.
 float strip_halo_alpha() {
     float v = abs(gs.halo_v);
-    float half_footprint = 0.5 * (abs(dFdx(gs.halo_v)) + abs(dFdy(gs.halo_v)));
-    float v_reach = 1.0 + yarn_halo_reach * yarn.ply_half_width / yarn.yarn_half_width;
-    float lo = max(v - half_footprint, 1.0);
+    float half_footprint = 0.5 * length(vec2(dFdx(gs.halo_v), dFdy(gs.halo_v)));
+    float v_reach = yarn_halo_start + yarn_halo_reach * yarn.ply_half_width / yarn.yarn_half_width;
+    float lo = max(v - half_footprint, yarn_halo_start);
     float hi = min(v + half_footprint, v_reach);
     if (hi <= lo) {
         return 0.0;

@@ -6,10 +6,13 @@
 //
 // Built with FIBRA_HALO_PASS (the halo pass, drawn after the main one), the line is the yarn's
 // center where the yarn stands for fibers it does not draw (yarn.tesc.glsl), and the halo of
-// the flyaways of those fibers reaches yarn_halo_reach past the yarn's radius on both sides,
-// drawn sparsely by the fragment stage. A whole-yarn ribbon (kind 4) is widened by that reach
-// (no triangle more: llvmpipe's cost is mostly per triangle). Past cores (kind 5, drawn by the
-// main pass) the halo is two strips of its own from the yarn's radius out, rasterized at pixel
+// the flyaways of those fibers reaches yarn_halo_reach past where the halo starts
+// (yarn_halo_start, at most the yarn's radius) on both sides, drawn sparsely by the fragment
+// stage. A whole-yarn ribbon (kind 4) is widened to that reach (no triangle more: llvmpipe's
+// cost is mostly per triangle). Past cores (kind 5, drawn by the main pass) the halo is two
+// strips of its own from the halo's start out (within R the fibers no core stands for: those
+// beyond their own ply's E and, seen two plies one before the other, in no core's reach;
+// src/coverage.rs), rasterized at pixel
 // centers and blended (the fragment stage takes each pixel's share of the halo), lit here per
 // vertex as a whole-yarn ribbon's edge (yarn_shading.glsl). The main pass runs none of the
 // halo's work.
@@ -156,6 +159,7 @@ void main() {
     }
     vec3 sides[2];
     float half_ws[2];
+    float cap_half_ws[2];
     float v_spans[2];
     float core_lambdas[2];
     for (int i = 0; i < 2; i++) {
@@ -181,6 +185,14 @@ void main() {
             // A capped fiber's flyaway widening in as the capped fibers' halo fades out.
             half_w *= capped_flyaway_weight_at(dist);
 #endif
+        }
+        cap_half_ws[i] = half_w;
+        if (kind_is_core(kind) && core_lambdas[i] < 1.0) {
+            // Standing for fibers not drawn (λ < 1), the core spans its whole ply: past its
+            // texture's extent (v_span) the fibers not drawn cover their share sparsely there
+            // (yarn.frag.glsl core_alpha), their loops and hairs within the ply's semi-axis.
+            v_spans[i] *= yarn.ply_half_width / max(half_yarn, 1e-12);
+            half_w = yarn.ply_half_width * yarn.yarn_scale;
         }
         half_ws[i] = half_w;
     }
@@ -209,7 +221,7 @@ void main() {
                 float along = dot(axis, view);
                 vec3 outward = axis - along * view;
                 float len = length(outward);
-                float a = half_ws[i];
+                float a = cap_half_ws[i];
                 float fibers = core
                     ? float(yarn.fibers_per_ply) - lod_fiber_count(core_lambdas[i])
                     : float(yarn.ply_count * yarn.fibers_per_ply);
@@ -231,13 +243,14 @@ void main() {
     EndPrimitive();
 #else
     // v keeps the ribbon's slope across, so |v| past 1 is beyond the yarn's radius; reach:
-    // yarn_halo_reach·E past it (src/coverage.rs halo_reach).
+    // yarn_halo_reach·E past the halo's start, yarn_halo_start radii (src/coverage.rs
+    // halo_reach).
     float reach_world = yarn_halo_reach * yarn.ply_half_width * yarn.yarn_scale;
     if (!band) {
         for (int i = 0; i < 2; i++) {
             for (int s = -1; s <= 1; s += 2) {
                 float h = half_ws[i];
-                float outer = h + reach_world;
+                float outer = max(h, yarn_halo_start * h + reach_world);
                 emit_vertex(i, te[i].position + caps[i] + float(s) * outer * sides[i], sides[i], float(s) * outer / max(h, 1e-12), kind, lambda, lambda);
             }
         }
@@ -253,22 +266,22 @@ void main() {
     // flyaway, and a fitted 0.7 made up for it: FIDELITY.md, sixth and seventh passes.)
     // Each strip reaches a pixel past the halo (STRIP_PAD_PX), so that every pixel the halo
     // overlaps from outside has its center on the strip: the fragment stage takes its share of
-    // the pixel (strip_halo_alpha), v past 1 in yarn radii as on a ribbon. A pixel astride the
-    // yarn's radius with its center within has none; the cores cover most of it (a strip from
-    // a pixel within: the swatch's covered pixels and luminance the same to 0.1 %, FIDELITY.md).
+    // the pixel (strip_halo_alpha), v in yarn radii as on a ribbon, from yarn_halo_start. (A
+    // pixel astride R with its center within had none when the strips started at R, the cores
+    // covering most of it: FIDELITY.md, seventh pass.)
     for (int s = -1; s <= 1; s += 2) {
         for (int i = 0; i < 2; i++) {
             float h = half_ws[i];
             float pad = STRIP_PAD_PX * length(camera_position - te[i].position) / pixels_per_unit_at_1;
             emit_halo_weight = strip_weights[i];
             emit_halo_level = halo_level_of(halo_lambda[i]);
-            // The inner vertex (at the yarn's radius) and the outer, lit alike, as the yarn's
+            // The inner vertex (where the halo starts) and the outer, lit alike, as the yarn's
             // edge.
-            set_vertex(i, te[i].position + float(s) * h * sides[i], sides[i], float(s), kind, lambda, halo_lambda[i]);
+            set_vertex(i, te[i].position + float(s) * yarn_halo_start * h * sides[i], sides[i], float(s) * yarn_halo_start, kind, lambda, halo_lambda[i]);
             vec3 color = halo_vertex_color();
             gs.halo_color = color;
             EmitVertex();
-            float outer = h + reach_world + pad;
+            float outer = yarn_halo_start * h + reach_world + pad;
             set_vertex(i, te[i].position + float(s) * outer * sides[i], sides[i], float(s) * outer / max(h, 1e-12), kind, lambda, halo_lambda[i]);
             gs.halo_color = color;
             EmitVertex();

@@ -132,15 +132,94 @@ float profile_at(float p[16], float x, bool to_zero) {
     return mix(a, b, w);
 }
 
-// Covered fraction beyond a whole yarn's radius R (src/coverage.rs `yarn_halo`), the
-// flyaways that stand out of it: 8 bins from R to R + (HALO_SPAN − 1)·E (Rust:
-// coverage::HALO_SPAN), at x = 1 + (distance − R)/E, at 5 levels: of the fibers not drawn
-// when 0, ¼, ½, ¾ or all of the real fibers are.
+// Covered fraction of the halo (src/coverage.rs `yarn_halo`), the flyaways no core stands
+// for: 8 bins from where it starts, S (yarn_halo_start R, at most R), to S + (HALO_SPAN − 1)·E
+// (Rust: coverage::HALO_SPAN), at x = 1 + (distance − S)/E, at 5 levels: of the fibers not
+// drawn when 0, ¼, ½, ¾ or all of the real fibers are (level 0's whole-yarn ribbons cover
+// everything within R).
 const float HALO_SPAN = 2.0;
 uniform float halo_profiles[HALO_LEVELS * 8];
-// How far past a whole yarn's radius the halo pass reaches, in E (src/coverage.rs halo_reach:
+// How often the halo's flyaways touch a pixel (src/coverage.rs `halo_touch`), per level (as
+// halo_profiles), bin (the same 8) and pixel size, a square 2^(s − 1) fiber diameters wide at
+// scale s < TOUCH_SCALES: the rate −ln(1 − P) of the probability P that a pixel centered there
+// holds some of a flyaway, measured on the yarn model's fibers.
+uniform float halo_touch_rates[HALO_LEVELS * 8 * TOUCH_SCALES];
+
+float halo_touch_entry(int level, int bin, int scale) {
+    return halo_touch_rates[(level * 8 + bin) * TOUCH_SCALES + scale];
+}
+
+// Where a pixel `pixel_fibers` fiber diameters wide falls among the touch rates' scales: the
+// scale s below it and the weight u of s + 1 (log-linear between scales), and the factor past
+// the largest (a count of crossings grows with the pixel's width).
+void touch_scale(float pixel_fibers, out int s, out float u, out float grow) {
+    float t = log2(max(pixel_fibers, 1e-6)) + 1.0;
+    float tc = clamp(t, 0.0, float(TOUCH_SCALES - 1));
+    s = min(int(floor(tc)), TOUCH_SCALES - 2);
+    u = tc - float(s);
+    grow = exp2(max(t - float(TOUCH_SCALES - 1), 0.0));
+}
+
+// The touch rate at level `level`, x = ax ≥ 1 (as halo_level_at, held at the first and last
+// bins' centers), of a pixel `pixel_fibers` fiber diameters wide.
+float halo_touch_at(int level, float ax, float pixel_fibers) {
+    float f = clamp((ax - 1.0) / (HALO_SPAN - 1.0) * 8.0 - 0.5, 0.0, 7.0);
+    int i = min(int(floor(f)), 6);
+    float w = f - float(i);
+    int s;
+    float u, grow;
+    touch_scale(pixel_fibers, s, u, grow);
+    float a = mix(halo_touch_entry(level, i, s), halo_touch_entry(level, i, s + 1), u);
+    float b = mix(halo_touch_entry(level, i + 1, s), halo_touch_entry(level, i + 1, s + 1), u);
+    return mix(a, b, w) * grow;
+}
+
+// How often the fibers of a ply not drawn touch a pixel where none drawn shows
+// (src/coverage.rs `ply_touch`), per level (as halo_profiles), bin across the ply (the same 16
+// as ply_coverage) and pixel scale (as halo_touch_rates), and the share of the ply's covered
+// fraction they cover where no fiber drawn does (`ply_undrawn`, per level and bin): what a
+// core that stands for its ply's fibers not drawn is drawn with.
+uniform float ply_touch_rates[HALO_LEVELS * 16 * TOUCH_SCALES];
+uniform float ply_undrawn[HALO_LEVELS * 16];
+
+// Bin i of a 16-bin profile across the ply at x (in E) and the weight w of bin i + 1, held at
+// the center and past the last bin's center (as profile_at).
+void ply_bin(float x, out int i, out float w) {
+    float f = clamp(abs(x) * 16.0 - 0.5, 0.0, 15.0);
+    i = min(int(floor(f)), 14);
+    w = f - float(i);
+}
+
+float ply_touch_entry(int level, int i, int s, float u) {
+    int a = (level * 16 + i) * TOUCH_SCALES + s;
+    return mix(ply_touch_rates[a], ply_touch_rates[a + 1], u);
+}
+
+// The touch rate and the undrawn share at level `level` (real: between the rows) at x, for a
+// pixel `pixel_fibers` fiber diameters wide.
+void ply_undrawn_at(float level, float x, float pixel_fibers, out float rate, out float share) {
+    int l = min(int(level), HALO_LEVELS - 2);
+    float t = level - float(l);
+    int i;
+    float w;
+    ply_bin(x, i, w);
+    int s;
+    float u, grow;
+    touch_scale(pixel_fibers, s, u, grow);
+    float r0 = mix(ply_touch_entry(l, i, s, u), ply_touch_entry(l, i + 1, s, u), w);
+    float r1 = mix(ply_touch_entry(l + 1, i, s, u), ply_touch_entry(l + 1, i + 1, s, u), w);
+    rate = mix(r0, r1, t) * grow;
+    float q0 = mix(ply_undrawn[l * 16 + i], ply_undrawn[l * 16 + i + 1], w);
+    float q1 = mix(ply_undrawn[(l + 1) * 16 + i], ply_undrawn[(l + 1) * 16 + i + 1], w);
+    share = mix(q0, q1, t);
+}
+
+// How far past where the halo starts the halo pass reaches, in E (src/coverage.rs halo_reach:
 // where the profiles, zero beyond, hold 95 % of it).
 uniform float yarn_halo_reach;
+// Where the halo starts, in yarn radii (src/coverage.rs yarn_halo_start, at most 1): the
+// strips past cores start there, and the halo's x counts E from it.
+uniform float yarn_halo_start;
 
 // The covered fraction across the ply by the view's angle ψ from the ply's radial direction
 // (src/coverage.rs `by_view`): 4 bins of 22.5° from 0° (the ply's long semi-axis toward the
