@@ -614,9 +614,9 @@ fn visible_yarn(
     let real = crate::yarn_block::max_real_fibers_per_ply(t.ply_count, t.fibers_per_ply);
     let drawn: [i64; HALO_LEVELS] =
         std::array::from_fn(|l| i64::from((l as u32 * real) / (HALO_LEVELS as u32 - 1)));
-    let mut last = vec![-1i64; cells];
     // The highest index of a fiber covering the cell from beyond its own ply's E across (no
-    // core stands for it: its ply's profile ends at E), −1 for none.
+    // core stands for it: its ply's profile ends at E), and from within it; −1 for none (the
+    // highest of any fiber is the larger of the two).
     let mut last_out = vec![-1i64; cells];
     let mut last_in = vec![-1i64; cells];
     let mut first = vec![i64::MAX; cells];
@@ -662,7 +662,6 @@ fn visible_yarn(
         front
             .iter_mut()
             .for_each(|f| *f = (f32::NEG_INFINITY, 0.0, [0.0; 3]));
-        last.iter_mut().for_each(|l| *l = -1);
         last_out.iter_mut().for_each(|l| *l = -1);
         last_in.iter_mut().for_each(|l| *l = -1);
         first.iter_mut().for_each(|l| *l = i64::MAX);
@@ -679,8 +678,7 @@ fn visible_yarn(
                 let hi = ((q.x + rr) / cell + cells as f32 / 2.0)
                     .ceil()
                     .min(cells as f32) as usize;
-                for (l, f) in last.iter_mut().zip(first.iter_mut()).take(hi).skip(lo) {
-                    *l = (*l).max(i64::from(j));
+                for f in first.iter_mut().take(hi).skip(lo) {
                     *f = (*f).min(i64::from(j));
                 }
                 let own = if (q.x - center.x).abs() > e {
@@ -716,11 +714,11 @@ fn visible_yarn(
         // Of the fibers not drawn covering a cell, a core shows those within their own ply's
         // E where it spans (the cores at λ < 1 span E), and the halo the others.
         let halo_and_core = |i: usize, level: usize, n: i64| {
-            let (cored, u) = (cored(i, level), last[i] >= n);
+            let (u_in, u_out) = (last_in[i] >= n, last_out[i] >= n);
+            let (cored, u) = (cored(i, level), u_in || u_out);
             if level == 0 || level == HALO_LEVELS - 1 {
                 return (u && !cored, u && cored);
             }
-            let (u_in, u_out) = (last_in[i] >= n, last_out[i] >= n);
             ((u && !cored) || (cored && u_out), cored && u_in)
         };
         for (i, &f) in first.iter().enumerate() {
@@ -1212,7 +1210,9 @@ mod tests {
                         fiber_point_in_yarn(&c.consts, f, row, z),
                         fiber_point_in_yarn(&c.consts, f, row, z + h),
                     );
-                    if q.period != ahead.period && (ahead.p.x - q.p.x).abs() > 0.2 * p_e(&c) {
+                    if q.period != ahead.period
+                        && (ahead.p.x - q.p.x).abs() > 0.2 * c.params.ellipse_long
+                    {
                         jumps += 1;
                     }
                     steepest = steepest.max(slope_x(&c.consts, f, row, z, h).abs());
@@ -1221,10 +1221,6 @@ mod tests {
         }
         assert!(jumps > 0, "the sweep crosses hairs' ends");
         assert!(steepest < 3.0, "steepest slope {steepest}");
-    }
-
-    fn p_e(c: &Cloth) -> f32 {
-        c.params.ellipse_long
     }
 
     /// Past a yarn's radius the halo of the fibers not drawn is less than every fiber's

@@ -274,6 +274,23 @@ impl Program {
         Ok(())
     }
 
+    /// Sets the `float` array uniform `name` from `values`, element 0 on, in one call
+    /// (`glProgramUniform1fv` at `name[0]`); skipped when the compiler dropped the array. The
+    /// values past the array's active elements (the compiler may trim its unused tail) are
+    /// ignored, as GL 4.5 §7.6.1 says.
+    pub fn set_uniform_f32_array_if_used(&self, name: &str, values: &[f32]) -> Result<(), GlError> {
+        let Some(loc) = self.location(&format!("{name}[0]")) else {
+            return Ok(());
+        };
+        // SAFETY: `loc` is the first element of a float array of this linked program; a type
+        // mismatch is a GL_INVALID_OPERATION, not undefined behaviour.
+        unsafe {
+            self.gl
+                .program_uniform_1_f32_slice(self.raw, Some(&loc), values)
+        };
+        Ok(())
+    }
+
     /// Sets a uniform by name, without binding the program (`glProgramUniform*`).
     pub fn set_uniform(&self, name: &str, value: impl Into<UniformValue>) -> Result<(), GlError> {
         let loc = self

@@ -806,6 +806,14 @@ impl YarnRenderer {
     }
 
     /// Set a uniform of every program that uses it.
+    /// [`Program::set_uniform_f32_array_if_used`] on every program.
+    fn set_array(&self, name: &str, values: &[f32]) -> Result<(), GlError> {
+        for p in self.programs() {
+            p.set_uniform_f32_array_if_used(name, values)?;
+        }
+        Ok(())
+    }
+
     fn set(&self, name: &str, v: impl Into<crate::UniformValue>) -> Result<(), GlError> {
         let v = v.into();
         for p in self.programs() {
@@ -1242,17 +1250,11 @@ impl YarnRenderer {
             )?;
             self.set(&format!("{name}_visible_tilt_cov"), t.cov)?;
         }
-        for (i, c) in cov.ply.iter().enumerate() {
-            self.set(&format!("ply_coverage[{i}]"), *c)?;
-        }
-        for (i, c) in cov.by_view.iter().flatten().enumerate() {
-            self.set(&format!("ply_coverage_by_view[{i}]"), *c)?;
-        }
-        // The whole yarn's halo, level by level (yarn_common.glsl).
-        let halo = cov.yarn_halo.iter().flatten();
-        for (i, c) in halo.enumerate() {
-            self.set(&format!("halo_profiles[{i}]"), *c)?;
-        }
+        // The tables, each array in one call (yarn_common.glsl).
+        self.set_array("ply_coverage", &cov.ply)?;
+        self.set_array("ply_coverage_by_view", cov.by_view.as_flattened())?;
+        // The whole yarn's halo, level by level.
+        self.set_array("halo_profiles", cov.yarn_halo.as_flattened())?;
         self.set("yarn_halo_reach", cov.yarn_halo_reach)?;
         self.set("yarn_halo_start", cov.yarn_halo_start)?;
         // The touch rates for the bound framebuffer's samples per pixel, measured once per count.
@@ -1266,25 +1268,13 @@ impl YarnRenderer {
             }
         };
         let touch = &cache[i].1;
-        for (i, r) in touch.halo.iter().flatten().flatten().enumerate() {
-            self.set(&format!("halo_touch_rates[{i}]"), *r)?;
-        }
-        for (i, r) in touch.ply.iter().flatten().flatten().enumerate() {
-            self.set(&format!("ply_touch_rates[{i}]"), *r)?;
-        }
+        self.set_array("halo_touch_rates", touch.halo.as_flattened().as_flattened())?;
+        self.set_array("ply_touch_rates", touch.ply.as_flattened().as_flattened())?;
         drop(cache);
-        for (i, q) in cov.ply_undrawn.iter().flatten().enumerate() {
-            self.set(&format!("ply_undrawn[{i}]"), *q)?;
-        }
-        for (i, a) in cov.ply_visible_ao.iter().enumerate() {
-            self.set(&format!("ply_visible_ao[{i}]"), *a)?;
-        }
-        for (i, d) in self.coverage.ply_visible_depth.iter().enumerate() {
-            self.set(&format!("ply_visible_depth[{i}]"), *d)?;
-        }
-        for (i, d) in self.coverage.yarn_visible_depth.iter().enumerate() {
-            self.set(&format!("yarn_visible_depth[{i}]"), *d)?;
-        }
+        self.set_array("ply_undrawn", cov.ply_undrawn.as_flattened())?;
+        self.set_array("ply_visible_ao", &cov.ply_visible_ao)?;
+        self.set_array("ply_visible_depth", &cov.ply_visible_depth)?;
+        self.set_array("yarn_visible_depth", &cov.yarn_visible_depth)?;
         for p in self.programs() {
             set_shading_uniforms(p, s)?;
         }
