@@ -295,3 +295,30 @@ fn alternate_compares_the_frames_of_a_still_and_refuses_anything_else() {
         "an even count wrote a frame without the halo"
     );
 }
+
+/// `--stats` says how many samples per pixel the driver granted beside the `--msaa` asked
+/// for: llvmpipe grants one count whatever is asked (FIDELITY.md, fifteenth pass: `--msaa`
+/// 1, 4 and 8 drew byte-identical pictures), which a user would otherwise not see.
+#[test]
+fn stats_say_how_many_samples_the_driver_granted() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let granted = |asked: &str| -> u32 {
+        let (_, stderr) = common::ok_in(
+            d,
+            &[
+                "render", "--width", "32", "--height", "24", "--msaa", asked, "--stats", "-o",
+                "a.png",
+            ],
+        );
+        let tail = format!(" samples ({asked} asked)");
+        let at = stderr.find(&tail).unwrap_or_else(|| panic!("{stderr}"));
+        let head = &stderr[..at];
+        let n = &head[head.rfind("MSAA ").unwrap_or_else(|| panic!("{stderr}")) + 5..];
+        n.parse().unwrap_or_else(|_| panic!("{stderr}"))
+    };
+    for asked in ["1", "4", "8"] {
+        let n = granted(asked);
+        assert!((1..=64).contains(&n), "--msaa {asked}: {n} samples granted");
+    }
+}

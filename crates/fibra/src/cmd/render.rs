@@ -68,7 +68,8 @@ pub struct ViewArgs {
     pub width: u32,
     #[arg(long, default_value_t = 600)]
     pub height: u32,
-    /// Multisampling samples per pixel.
+    /// Multisampling samples per pixel asked for (the driver may grant another count:
+    /// `--stats` prints it).
     #[arg(long, default_value_t = 8)]
     pub msaa: u32,
     /// Camera azimuth about the up axis, degrees.
@@ -522,6 +523,9 @@ pub struct FrameStats {
     /// Mean wall time of the later frames (the first if only one).
     pub frame_s: f64,
     pub gpu_bytes: usize,
+    /// Samples per pixel the driver granted for `--msaa` (GL_SAMPLES of the target: llvmpipe
+    /// grants one count whatever is asked).
+    pub samples: u32,
     /// GL_RENDERER.
     pub renderer: String,
 }
@@ -662,6 +666,7 @@ pub fn render_with<T>(
         first_frame_s: times[0],
         frame_s: steady.iter().sum::<f64>() / steady.len() as f64,
         gpu_bytes: renderer.gpu_bytes(),
+        samples: target.samples(),
         renderer: ctx.renderer_info().renderer,
     };
     Ok((rgba, stats))
@@ -787,7 +792,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     if a.stats {
         eprintln!(
-            "patches {} of {} drawn | fiber segments generated {} ({} ribbon triangles, GL_PRIMITIVES_GENERATED) | halo strips {} triangles | GPU time {:.1} ms | frame {:.1} ms wall ({} frames, first {:.1} ms) | GPU memory {:.2} MB | {}",
+            "patches {} of {} drawn | fiber segments generated {} ({} ribbon triangles, GL_PRIMITIVES_GENERATED) | halo strips {} triangles | GPU time {:.1} ms | frame {:.1} ms wall ({} frames, first {:.1} ms) | GPU memory {:.2} MB | MSAA {} samples ({} asked) | {}",
             st.patches_drawn,
             st.patches,
             st.primitives / 2,
@@ -798,6 +803,8 @@ pub fn run(a: Args) -> Result<()> {
             frames.max(1),
             st.first_frame_s * 1e3,
             st.gpu_bytes as f64 / 1e6,
+            st.samples,
+            a.view.msaa,
             st.renderer
         );
         if let (Some(alt), Some((median, mean, n))) =
