@@ -805,7 +805,6 @@ impl YarnRenderer {
             .chain(halo.flat_map(|h| [&h.ribbons, &h.past_cores]))
     }
 
-    /// Set a uniform of every program that uses it.
     /// [`Program::set_uniform_f32_array_if_used`] on every program.
     fn set_array(&self, name: &str, values: &[f32]) -> Result<(), GlError> {
         for p in self.programs() {
@@ -814,6 +813,7 @@ impl YarnRenderer {
         Ok(())
     }
 
+    /// Set a uniform of every program that uses it.
     fn set(&self, name: &str, v: impl Into<crate::UniformValue>) -> Result<(), GlError> {
         let v = v.into();
         for p in self.programs() {
