@@ -543,7 +543,8 @@ fn profile(cloth: &Cloth, span: f32) -> Profiles {
     out
 }
 
-/// The z step of a fiber's slope dp/dz, as yarn_eval.glsl's.
+/// The z step of a fiber's slope dp/dz here (forward; yarn_eval.glsl takes central differences
+/// 0.02 α either side, for its rate of turning as well: both within 0.3 % of the slope).
 /// dx/dz of fiber `f` at `z` over a step `h` within its migration period (a hair's period
 /// ends where it jumps back to its trough, and the polylines are cut there).
 fn slope_x(

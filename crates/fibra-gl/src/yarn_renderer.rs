@@ -152,6 +152,11 @@ pub struct RenderSettings {
     /// end shows past the ribbon's flat end, seen at an angle (render/yarn.geom.glsl
     /// `end_cap_fill`). Off: the ribbons end flat at their center line's depth.
     pub end_caps: bool,
+    /// Follow a fiber's tangent between a segment's vertices as a cubic Hermite of the ends'
+    /// tangents and their rates of turning (render/yarn.geom.glsl `segment_bend_terms`). Off:
+    /// the ends' tangents blended linearly, which cuts across the fibers' helices (the glove's
+    /// middle view +2.0 % too bright in specular, FIDELITY.md, sixteenth pass).
+    pub curved_tangents: bool,
     /// Wait for the GL at the end of each pass and time it ([`YarnRenderer::last_pass_times`]):
     /// each pass's share of the same frame, whatever else loads the machine (the frame
     /// itself a little slower for the waits).
@@ -200,6 +205,7 @@ impl Default for RenderSettings {
             time_passes: false,
             capped_flyaways: true,
             end_caps: true,
+            curved_tangents: true,
         }
     }
 }
@@ -1235,6 +1241,7 @@ impl YarnRenderer {
         self.set("segment_px", s.segment_px)?;
         self.set("segment_bend", s.segment_bend_deg.to_radians())?;
         self.set("end_caps", flag(s.end_caps))?;
+        self.set("curved_tangents", flag(s.curved_tangents))?;
         self.set("forced_segments", s.forced_segments as i32)?;
         self.set("fibers_limit", s.fibers_limit as i32)?;
         self.set("z_step", self.z_step())?;

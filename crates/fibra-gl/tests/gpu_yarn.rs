@@ -221,3 +221,96 @@ fn gpu_fibers_equal_cpu_fibers() {
         );
     }
 }
+
+/// The rate of turning each vertex hands on (`TeOut.tangent_rate`, render/yarn_eval.glsl) is the
+/// derivative along z of the tangents the evaluation stage makes: over each of 32 short
+/// segments a patch, the change of the captured tangents over the change of z agrees with the
+/// mean of the two ends' rates within 1 % of the largest rate (the geometry stage's cubic
+/// between vertices follows it, render/yarn.geom.glsl `segment_bend_terms`). Measured: 0.2 %
+/// for the cores, 0.4 % for the fibers; with one-sided differences (a step of 0.02 α ahead)
+/// it was 6 and 9 %. The cores and the real fibers, the cloth still and moved; no flyaways (a
+/// period's end is a kink, where no rate is given).
+#[test]
+fn each_vertex_hands_on_how_its_tangent_turns() {
+    let Some(ctx) = fibra_headless::require_gpu_for_tests() else {
+        return;
+    };
+    let gl = ctx.gl_arc();
+    const RATE_VARYINGS: [&str; 5] = [
+        "TeOut.tangent",
+        "TeOut.z",
+        "TeOut.fiber",
+        "TeOut.tangent_rate",
+        "gl_Position",
+    ];
+    const N: usize = 3 + 1 + 1 + 3 + 4;
+    for moved in [false, true] {
+        let rest = small_cloth(false);
+        let cloth = if moved {
+            moved_cloth(&rest)
+        } else {
+            rest.clone()
+        };
+        let program = yarn_program(&gl, Some(&RATE_VARYINGS)).unwrap();
+        let (nd, dr) = dummy_core();
+        let core = fibra_gl::CoreImages {
+            width: 8,
+            height: 4,
+            normal_depth_coverage: &nd,
+            direction_radial: &dr,
+        };
+        let mut r =
+            fibra_gl::YarnRenderer::new(&gl, &rest, core, &[[0.8, 0.4, 0.2]], program).unwrap();
+        if moved {
+            r.set_pose(&cloth).unwrap();
+        }
+        let settings = RenderSettings {
+            lod: false,
+            cull: false,
+            forced_segments: 32,
+            max_patches_per_draw: Some(u32::MAX),
+            ..Default::default()
+        };
+        let cam = fibra_gl::Camera::frame(
+            Vec3::new(-1.0, -1.0, -1.0),
+            Vec3::new(1.0, 1.0, 1.0),
+            1,
+            &Default::default(),
+        );
+        let max = (r.patch_count() * r.vertices_per_patch_max(&settings) * 2) as usize;
+        let data = capture_transform_feedback(&r.program, CapturePrimitive::Lines, N, max, |_| {
+            r.draw_bound(&cam, 64, 64, &settings).unwrap();
+        })
+        .unwrap();
+        let v3 = |v: &[f32], i: usize| Vec3::new(v[i], v[i + 1], v[i + 2]);
+        let (mut worst, mut rates, mut turning, mut count) = (0.0f32, 0.0f32, 0.0f32, 0usize);
+        for (kind, cores) in [("cores", true), ("fibers", false)] {
+            let (mut kind_worst, mut kind_rates) = (0.0f32, 0.0f32);
+            for seg in data.chunks_exact(2 * N) {
+                let (a, b) = (&seg[..N], &seg[N..]);
+                if (a[4] < 0.0) != cores {
+                    continue;
+                }
+                let dz = b[3] - a[3];
+                let fd = (v3(b, 0) - v3(a, 0)) / dz;
+                let mean = 0.5 * (v3(a, 5) + v3(b, 5));
+                kind_worst = kind_worst.max((fd - mean).length());
+                kind_rates = kind_rates.max(mean.length());
+                turning += mean.length();
+                count += 1;
+            }
+            println!(
+                "moved {moved}, {kind}: largest rate {kind_rates:.3} per yarn unit, worst |Δtangent/Δz − mean rate| {kind_worst:.4}"
+            );
+            assert!(kind_rates > 1.0, "{kind}: the tangents turn");
+            worst = worst.max(kind_worst / kind_rates);
+            rates = rates.max(kind_rates);
+        }
+        assert!(count > 0 && turning > 0.0 && rates > 0.0);
+        assert!(
+            worst < 0.01,
+            "moved {moved}: the rates miss the tangents' turning by {:.1} % of the largest",
+            100.0 * worst
+        );
+    }
+}

@@ -302,6 +302,9 @@ fn switches(ui: &mut egui::Ui, st: &mut RenderSettings) {
         ui.checkbox(&mut st.end_caps, "end caps").on_hover_text(
             "at a yarn's free end, the cores reach as far as their fibers' end seen at an angle",
         );
+        ui.checkbox(&mut st.curved_tangents, "curved tangents").on_hover_text(
+            "between a segment's vertices, the fibers' tangent turns as theirs do (off: blended linearly)",
+        );
     });
     ui.horizontal_wrapped(|ui| {
         ui.checkbox(&mut st.shadows, "shadows")

@@ -338,3 +338,55 @@ fn cores_reach_the_fibers_ends_at_a_yarns_free_end() {
         }
     }
 }
+
+/// Yarns that wave toward and away from the camera, one control point at each crest and trough
+/// (so each patch is an S: its ends' tangents alike, its middle tilted by some 45°, as at a
+/// knit's crossings), at two and four times the framing distance (a yarn 2 px and 1 px wide,
+/// fibers and whole-yarn ribbons). Between a segment's vertices the tangent follows the
+/// fiber's own turning (render/yarn.geom.glsl `segment_bend_terms`): luminance +0.49 and
+/// +0.60 % against the exact fibers (FIDELITY.md, sixteenth pass). Blended linearly between
+/// the ends, as before, it misses the tilt, and the flat tangent's specular makes it +6.58
+/// and +5.93 %: the test tells.
+#[test]
+fn tangents_follow_the_fibers_between_a_segments_vertices() {
+    let dir = suite_dir();
+    let d = dir.path();
+    let mut wave = String::from("type catmull-rom\nup y\n");
+    for yarn in 0..12 {
+        if yarn > 0 {
+            wave.push_str("curve\n");
+        }
+        for i in 0..21 {
+            let z = if (i + yarn) % 2 == 1 { 0.08 } else { -0.08 };
+            let (x, y) = (0.24 * i as f64 - 2.4, 0.2 * yarn as f64 - 1.1);
+            wave.push_str(&format!("{x:.4} {y:.4} {z:.4}\n"));
+        }
+    }
+    std::fs::write(d.join("wave.txt"), wave).unwrap();
+    let mut failures = Vec::new();
+    for zoom in ["2", "4"] {
+        let mut args = vec!["wave.txt", "--yarn-radius", "0.0928", "--zoom", zoom];
+        args.extend(SUITE_VIEW);
+        let [flip, lx, lr, cx, cr] = exact_against_real_time(d, &args);
+        let mut linear = vec!["render", "-o", "linear.png", "--linear-tangents"];
+        linear.extend(&args);
+        ok_in(d, &linear);
+        let [_, _, ll, _, _] = stats(d, "ex.png", "linear.png");
+        let (dl, dc, dl_linear) = (lr / lx - 1.0, cr / cx - 1.0, ll / lx - 1.0);
+        println!(
+            "zoom {zoom}: FLIP {flip:.4}, luminance {:+.2} % ({:+.2} % with linear tangents), \
+             covered {:+.2} %",
+            100.0 * dl,
+            100.0 * dl_linear,
+            100.0 * dc
+        );
+        assert!(cx > 0.01, "the waves are drawn at zoom {zoom}");
+        failures.extend(off_by(&format!("zoom {zoom}"), dl, dc, COVERAGE_TOLERANCE));
+        assert!(
+            dl_linear > 2.0 * LUMINANCE_TOLERANCE,
+            "zoom {zoom}: linear tangents {:+.2} %",
+            100.0 * dl_linear
+        );
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}

@@ -10,6 +10,9 @@
     vec3 offset;
     vec3 yarn_offset;  // from the yarn axis (a core: its ply center), world, yarn units
     vec3 yarn_tangent;
+    float segment_s;         // 0 at the segment's first end, 1 at its second
+    flat vec3 tangent_bend_a; // the tangent's cubic terms between the ends (yarn_shading.glsl segment_tangent)
+    flat vec3 tangent_bend_b;
     flat float lambda;
     float core_lambda; // a core's λ at this point (per vertex: no step between patches)
 #ifdef FIBRA_HALO_PASS

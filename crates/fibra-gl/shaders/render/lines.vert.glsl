@@ -37,5 +37,8 @@ void main() {
     // them for a real fiber.
     te.yarn_offset = yarn_offset_in.xyz * (LINES_YARN_OFFSET_RANGE * yarn.ply_half_width);
     te.yarn_tangent = normalize(yarn_tangent_in.xyz);
+    // Unknown: the polyline's vertices are a sample step apart, and its tangent is blended
+    // linearly between them (yarn.geom.glsl).
+    te.tangent_rate = vec3(0.0);
     gl_Position = clip_from_world * vec4(position_z.xyz, 1.0);
 }

@@ -15,3 +15,4 @@
     vec3 offset;
     vec3 yarn_offset;  // from the yarn axis, world directions, yarn units (ambient table)
     vec3 yarn_tangent;
+    vec3 tangent_rate; // d(tangent)/dz, per yarn unit; 0: unknown (yarn.geom.glsl blends linearly)

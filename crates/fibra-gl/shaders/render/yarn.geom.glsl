@@ -43,6 +43,7 @@ uniform bool show_loop;
 uniform bool show_hair;
 uniform float min_width_px; // ribbons never thinner than this many pixels (MSAA resolves them)
 uniform bool end_caps;      // lengthen cores and whole-yarn ribbons at free ends (main())
+uniform bool curved_tangents; // the tangent between vertices as a cubic (segment_bend_terms)
 
 bool kind_shown(float kind) {
     if (kind < 0.5 || kind > 3.5) return show_core;
@@ -73,6 +74,38 @@ float emit_halo_weight = 1.0;
 float emit_halo_level = 0.0;
 #endif
 
+// The tangent between the segment's ends, as a cubic Hermite of the ends' tangents T0, T1 and
+// their turning over the segment m_i = (dT/dz)_i · (z1 − z0) (yarn_eval.glsl): past the linear
+// blend gs.tangent, s(1 − s)(a − s b) with a = T0 − T1 + m0 and b = 2(T0 − T1) + m0 + m1, a
+// and b the same at every vertex (yarn_shading.glsl segment_tangent). The linear blend alone
+// cuts across the fibers' helices between vertices, the yarn turning and the fiber turning
+// about its ply at once, and made the glove's middle view +2.0 % too bright in specular
+// (FIDELITY.md, sixteenth pass). A rate unknown at both ends (the exact pass's polylines,
+// sample steps apart) keeps the linear blend (m_i = T1 − T0: a = b = 0). Each m is held to
+// MAX_SEGMENT_TURN, against a rate gone wild (a flyaway's kink already gives none): an S-shaped
+// patch tilted 45° in its middle needs about 3.3 (held to 2, the waving yarns' test view at
+// twice the framing distance was +1.8 % in luminance, at 4 +0.9 %; cli_fidelity.rs).
+const float MAX_SEGMENT_TURN = 4.0;
+vec3 emit_bend_a = vec3(0.0);
+vec3 emit_bend_b = vec3(0.0);
+
+void segment_bend_terms() {
+    if (!curved_tangents) {
+        return;
+    }
+    vec3 d = te[0].tangent - te[1].tangent;
+    float dz = te[1].z - te[0].z;
+    vec3 m[2];
+    for (int i = 0; i < 2; i++) {
+        vec3 r = te[i].tangent_rate;
+        vec3 mi = dot(r, r) > 0.0 ? r * dz : -d;
+        float len = length(mi);
+        m[i] = len > MAX_SEGMENT_TURN ? mi * (MAX_SEGMENT_TURN / len) : mi;
+    }
+    emit_bend_a = d + m[0];
+    emit_bend_b = 2.0 * d + m[0] + m[1];
+}
+
 // The outputs of a vertex of end i at q (side: its ribbon's side, v: where it lies across).
 void set_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, float core_lambda) {
 #ifdef FIBRA_HALO_PASS
@@ -91,6 +124,9 @@ void set_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, flo
     gs.offset = te[i].offset;
     gs.yarn_offset = te[i].yarn_offset;
     gs.yarn_tangent = te[i].yarn_tangent;
+    gs.segment_s = float(i);
+    gs.tangent_bend_a = emit_bend_a;
+    gs.tangent_bend_b = emit_bend_b;
     gs.lambda = lambda;
     gs.core_lambda = core_lambda;
     gl_Position = clip_from_world * vec4(q, 1.0);
@@ -131,6 +167,7 @@ void main() {
     }
 #endif
     float lambda = te[0].lambda;
+    segment_bend_terms();
 #ifdef FIBRA_HALO_PASS
     // Past cores, each end's own λ and halo weight: a segment whose ends both have none (every
     // fiber drawn, or capped fibers too wide for the halo) has no halo.

@@ -59,6 +59,7 @@ void main() {
     te.offset = v.offset;
     te.yarn_offset = v.yarn_offset;
     te.yarn_tangent = v.yarn_tangent;
+    te.tangent_rate = v.tangent_rate;
     // An open curve's padding points hold negative speeds (src/yarn_data.rs FREE_END_SPEED):
     // a free end is marked in the curve's index, which is read rounded (a varying of its own
     // cost 3 % of the glove's far frame in instructions: FIDELITY.md, twelfth pass).

@@ -32,6 +32,13 @@ uniform float diffuse_on;              // light components (1 on, 0 off)
 uniform float specular_on;
 uniform float ambient_on;
 
+// The tangent at the point gs describes: its segment's ends' tangents blended as a cubic
+// Hermite (yarn.geom.glsl segment_bend_terms), past their linear blend gs.tangent.
+vec3 segment_tangent() {
+    float s = gs.segment_s;
+    return normalize(gs.tangent + s * (1.0 - s) * (gs.tangent_bend_a - s * gs.tangent_bend_b));
+}
+
 vec3 kind_color(float kind) {
     if (kind < 0.5 || kind > 3.5) return vec3(0.8, 0.8, 0.8);
     if (kind < 1.5) return vec3(0.2, 0.45, 0.9);
@@ -70,7 +77,7 @@ float fragment_specular(vec3 T_shade, vec3 L, vec3 V) {
     // A whole-yarn ribbon's pixel shows the fibers seen first of the yarn; the ribbon's own
     // axis is a core's ply center line or a whole-yarn ribbon's yarn axis.
     bool whole_yarn = kind_is_whole_yarn(gs.kind);
-    vec3 T_axis = normalize(gs.tangent);
+    vec3 T_axis = segment_tangent();
     float s = whole_yarn ? 1.0 : sub_pixel;
     // tan(s·δ̄) ≈ s·tan δ̄: the mean tilts are a few degrees.
     vec2 tan_mean = whole_yarn ? yarn_visible_tilt_tan_mean : ply_visible_tilt_tan_mean;
@@ -107,7 +114,7 @@ vec3 light_response(vec3 L, vec3 N, vec3 T_shade, vec3 V, vec3 base, float ao) {
 // it and W the ribbon's normal, toward the camera.
 void ribbon_frame(out vec3 V, out vec3 T, out vec3 S, out vec3 W) {
     V = normalize(camera_position - gs.position);
-    T = normalize(gs.tangent);
+    T = segment_tangent();
     S = normalize(gs.side);
     W = normalize(V - dot(V, T) * T);
 }

@@ -135,6 +135,11 @@ pub struct ViewArgs {
     /// distance is then about a pixel short at each end).
     #[arg(long)]
     pub no_end_caps: bool,
+    /// Blend each fiber segment's tangent linearly between its two ends, as before issue 8's
+    /// sixteenth pass (the default follows it as a cubic through the ends' rates of turning:
+    /// the linear blend cuts across the fibers' helices and brightens the specular).
+    #[arg(long)]
+    pub linear_tangents: bool,
     /// With `--stats`: wait for each pass and print its wall time (main, halo ribbons, halo
     /// strips; the mean of the frames after the first): the passes' shares of the
     /// same frames, whatever else loads the machine.
@@ -216,6 +221,8 @@ pub enum Alternate {
     CappedFlyaways,
     #[value(name = "no-end-caps")]
     EndCaps,
+    #[value(name = "linear-tangents")]
+    CurvedTangents,
 }
 
 impl Alternate {
@@ -226,6 +233,7 @@ impl Alternate {
             Alternate::SegmentBend => s.segment_bend_deg = 0.0,
             Alternate::CappedFlyaways => s.capped_flyaways = false,
             Alternate::EndCaps => s.end_caps = false,
+            Alternate::CurvedTangents => s.curved_tangents = false,
         }
     }
 
@@ -236,6 +244,7 @@ impl Alternate {
             Alternate::SegmentBend => "no bend segments",
             Alternate::CappedFlyaways => "no capped flyaways",
             Alternate::EndCaps => "no end caps",
+            Alternate::CurvedTangents => "linear tangents",
         }
     }
 }
@@ -377,6 +386,7 @@ impl ViewArgs {
             time_passes: self.pass_times,
             capped_flyaways: !self.no_capped_flyaways,
             end_caps: !self.no_end_caps,
+            curved_tangents: !self.linear_tangents,
             lod_width_px: self.lod_px,
             yarn_lod_px: self.yarn_lod_px,
             segment_px: self.segment_px,
