@@ -78,6 +78,39 @@ fn dummy_core() -> (Vec<u8>, Vec<u8>) {
     )
 }
 
+/// A renderer of `rest` whose program captures `varyings`, set to `pose` after the upload where
+/// one is given (`set_pose`: only control points change).
+fn capturing_renderer(
+    gl: &std::sync::Arc<glow::Context>,
+    rest: &Cloth,
+    pose: Option<&Cloth>,
+    varyings: &[&str],
+) -> fibra_gl::YarnRenderer {
+    let program = yarn_program(gl, Some(varyings)).unwrap();
+    let (nd, dr) = dummy_core();
+    let core = fibra_gl::CoreImages {
+        width: 8,
+        height: 4,
+        normal_depth_coverage: &nd,
+        direction_radial: &dr,
+    };
+    let mut r = fibra_gl::YarnRenderer::new(gl, rest, core, &[[0.8, 0.4, 0.2]], program).unwrap();
+    if let Some(cloth) = pose {
+        r.set_pose(cloth).unwrap();
+    }
+    r
+}
+
+/// The camera of the captures (culling is off: any view draws every patch).
+fn capture_camera() -> fibra_gl::Camera {
+    fibra_gl::Camera::frame(
+        Vec3::new(-1.0, -1.0, -1.0),
+        Vec3::new(1.0, 1.0, 1.0),
+        1,
+        &Default::default(),
+    )
+}
+
 /// CPU position of a captured vertex: curve sample, z in the GPU's form, then the yarn model.
 fn cpu_position(cloth: &Cloth, patch: usize, t: f32, ply: u32, fiber: i32) -> Vec3 {
     let mut p = patch;
@@ -119,31 +152,14 @@ fn gpu_fibers_equal_cpu_fibers() {
         } else {
             rest.clone()
         };
-        let program = yarn_program(&gl, Some(&VARYINGS)).unwrap();
-        let (nd, dr) = dummy_core();
-        let core = fibra_gl::CoreImages {
-            width: 8,
-            height: 4,
-            normal_depth_coverage: &nd,
-            direction_radial: &dr,
-        };
-        let mut r =
-            fibra_gl::YarnRenderer::new(&gl, &rest, core, &[[0.8, 0.4, 0.2]], program).unwrap();
-        if moved {
-            r.set_pose(&cloth).unwrap();
-        }
+        let r = capturing_renderer(&gl, &rest, moved.then_some(&cloth), &VARYINGS);
         let settings = RenderSettings {
             lod: false,
             cull: false,
             forced_segments: 4,
             ..Default::default()
         };
-        let cam = fibra_gl::Camera::frame(
-            Vec3::new(-1.0, -1.0, -1.0),
-            Vec3::new(1.0, 1.0, 1.0),
-            1,
-            &Default::default(),
-        );
+        let cam = capture_camera();
         let max = (r.patch_count() * r.vertices_per_patch_max(&settings) * 2) as usize;
         let data =
             capture_transform_feedback(&r.program, CapturePrimitive::Lines, FLOATS, max, |_| {
@@ -251,19 +267,7 @@ fn each_vertex_hands_on_how_its_tangent_turns() {
         } else {
             rest.clone()
         };
-        let program = yarn_program(&gl, Some(&RATE_VARYINGS)).unwrap();
-        let (nd, dr) = dummy_core();
-        let core = fibra_gl::CoreImages {
-            width: 8,
-            height: 4,
-            normal_depth_coverage: &nd,
-            direction_radial: &dr,
-        };
-        let mut r =
-            fibra_gl::YarnRenderer::new(&gl, &rest, core, &[[0.8, 0.4, 0.2]], program).unwrap();
-        if moved {
-            r.set_pose(&cloth).unwrap();
-        }
+        let r = capturing_renderer(&gl, &rest, moved.then_some(&cloth), &RATE_VARYINGS);
         let settings = RenderSettings {
             lod: false,
             cull: false,
@@ -271,12 +275,7 @@ fn each_vertex_hands_on_how_its_tangent_turns() {
             max_patches_per_draw: Some(u32::MAX),
             ..Default::default()
         };
-        let cam = fibra_gl::Camera::frame(
-            Vec3::new(-1.0, -1.0, -1.0),
-            Vec3::new(1.0, 1.0, 1.0),
-            1,
-            &Default::default(),
-        );
+        let cam = capture_camera();
         let max = (r.patch_count() * r.vertices_per_patch_max(&settings) * 2) as usize;
         let data = capture_transform_feedback(&r.program, CapturePrimitive::Lines, N, max, |_| {
             r.draw_bound(&cam, 64, 64, &settings).unwrap();
