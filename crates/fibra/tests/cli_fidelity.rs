@@ -6,7 +6,8 @@
 //! A 4×3 knit swatch at 160×120 from half the framing distance (fibers partly real) to four
 //! times it (whole-yarn ribbons), the fidelity suite's three trellis views (shared data), and
 //! its straight yarns of the nine presets over 32 seeds, and at full detail with the capped
-//! fibers' flyaways.
+//! fibers' flyaways, and yarns waving toward the camera in S-shaped patches (the tangent between
+//! a segment's vertices).
 //! Issue 8 asks for 2 % on both, and both are held to it: the swatch reaches −0.7, −0.7, +0.1
 //! and +0.3 % in luminance and +1.4, +1.6, +1.3 and +0.8 % in covered fraction at ½×, 1×, 2×
 //! and 4× the framing distance (FIDELITY.md, fourteenth pass; one seed, which moves the
