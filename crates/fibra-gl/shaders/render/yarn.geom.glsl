@@ -83,8 +83,8 @@ float emit_halo_level = 0.0;
 // (FIDELITY.md, sixteenth pass). A rate unknown at both ends (the exact pass's polylines,
 // sample steps apart) keeps the linear blend (m_i = T1 − T0: a = b = 0). Each m is held to
 // MAX_SEGMENT_TURN, against a rate gone wild (a flyaway's kink already gives none): an S-shaped
-// patch tilted 45° in its middle needs about 3.3 (held to 2, the waving yarns' test view at
-// twice the framing distance was +1.8 % in luminance, at 4 +0.9 %; cli_fidelity.rs).
+// patch tilted 45° in its middle needs about 3.3 (the waving yarns of cli_fidelity.rs at twice
+// the framing distance, in the default colour: +1.83 % in luminance held to 2, +0.88 % to 4).
 const float MAX_SEGMENT_TURN = 4.0;
 vec3 emit_bend_a = vec3(0.0);
 vec3 emit_bend_b = vec3(0.0);
