@@ -1,18 +1,19 @@
 // The members of the GsOut block that yarn.geom.glsl writes and yarn.frag.glsl reads.
+// llvmpipe stores each member of a stage's outputs as a vec4 a vertex, whatever its size, and
+// copies them all for every vertex: three members more (7 floats) cost +20 % of the glove's far
+// frame in instructions, the same floats packed into members already there +N_PACKED
+// (BENCHMARKS.md, sixteenth pass). Hence the packing below.
     vec3 position;
-    vec3 tangent;
+    vec4 tangent;      // xyz: the ends' tangents blended linearly; w: 0 at the segment's first end, 1 at its second (yarn_shading.glsl segment_tangent)
     vec3 side;
     centroid vec2 uv; // u along the ply (per fiber pitch), v across the ribbon in [−1, 1]
     flat float kind;
     float radial;
-    flat float curve;
-    flat float ply;
+    flat vec4 tangent_bend_a; // xyz, and b's: the tangent's cubic terms between the ends (segment_tangent); w: the curve's index (read rounded; gs_curve)
+    flat vec4 tangent_bend_b; // w: the ply (gs_ply)
     vec3 offset;
     vec3 yarn_offset;  // from the yarn axis (a core: its ply center), world, yarn units
     vec3 yarn_tangent;
-    float segment_s;         // 0 at the segment's first end, 1 at its second
-    flat vec3 tangent_bend_a; // the tangent's cubic terms between the ends (yarn_shading.glsl segment_tangent)
-    flat vec3 tangent_bend_b;
     flat float lambda;
     float core_lambda; // a core's λ at this point (per vertex: no step between patches)
 #ifdef FIBRA_HALO_PASS

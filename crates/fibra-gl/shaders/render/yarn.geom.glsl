@@ -76,7 +76,7 @@ float emit_halo_level = 0.0;
 
 // The tangent between the segment's ends, as a cubic Hermite of the ends' tangents T0, T1 and
 // their turning over the segment m_i = (dT/dz)_i · (z1 − z0) (yarn_eval.glsl): past the linear
-// blend gs.tangent, s(1 − s)(a − s b) with a = T0 − T1 + m0 and b = 2(T0 − T1) + m0 + m1, a
+// blend gs.tangent.xyz, s(1 − s)(a − s b) with a = T0 − T1 + m0 and b = 2(T0 − T1) + m0 + m1, a
 // and b the same at every vertex (yarn_shading.glsl segment_tangent). The linear blend alone
 // cuts across the fibers' helices between vertices, the yarn turning and the fiber turning
 // about its ply at once, and made the glove's middle view +2.0 % too bright in specular
@@ -114,19 +114,16 @@ void set_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, flo
     gs.halo_v = v;
 #endif
     gs.position = q;
-    gs.tangent = te[i].tangent;
+    gs.tangent = vec4(te[i].tangent, float(i));
     gs.side = side;
     gs.uv = vec2(te[i].z / yarn.fiber_pitch, v);
     gs.kind = kind;
     gs.radial = te[i].radial;
-    gs.curve = te[i].curve;
-    gs.ply = te[i].ply;
     gs.offset = te[i].offset;
     gs.yarn_offset = te[i].yarn_offset;
     gs.yarn_tangent = te[i].yarn_tangent;
-    gs.segment_s = float(i);
-    gs.tangent_bend_a = emit_bend_a;
-    gs.tangent_bend_b = emit_bend_b;
+    gs.tangent_bend_a = vec4(emit_bend_a, te[i].curve);
+    gs.tangent_bend_b = vec4(emit_bend_b, te[i].ply);
     gs.lambda = lambda;
     gs.core_lambda = core_lambda;
     gl_Position = clip_from_world * vec4(q, 1.0);

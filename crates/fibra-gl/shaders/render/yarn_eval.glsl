@@ -24,9 +24,23 @@ struct YarnVertex {
 // The step either side of a vertex along z (in fiber pitches) of its tangent and its rate of
 // turning (eval_yarn_vertex).
 const float TANGENT_RATE_STEP = 0.02;
-// The span in t (centered on the vertex) over which the yarn center's own turning is taken
-// (cheap: no fiber point).
-const float CENTER_RATE_STEP = 0.02;
+
+// The slope dz/dt of the arc length's cubic (curve/arc_length.glsl) at t, s = (s0, s1, speed0,
+// speed1), in yarn units per t.
+float arc_speed(float t, vec4 s) {
+    return (6.0 * t * t - 6.0 * t) * (s.x - s.y) + (3.0 * t * t - 4.0 * t + 1.0) * s.z
+         + (3.0 * t * t - 2.0 * t) * s.w;
+}
+
+// How the yarn center's unit tangent T turns with t: (P'' − (P''·T)T) / |P'|, with P'' = 6At + 2B
+// the Hermite's second derivative (curve/hermite.glsl's A, B) and d = P'(t).
+vec3 center_turning(vec3 p0, vec3 p1, vec3 m0, vec3 m1, float t, vec3 d, vec3 T) {
+    vec3 a = 2.0 * p0 + m0 - 2.0 * p1 + m1;
+    vec3 b = -3.0 * p0 - 2.0 * m0 + 3.0 * p1 - m1;
+    vec3 dd = 6.0 * a * t + 2.0 * b;
+    float speed = length(d);
+    return speed > 0.0 ? (dd - dot(dd, T) * T) / speed : vec3(0.0);
+}
 
 // Yarn-space position of line `fiber` (−1 = the core) of ply `ply` at z; f: the fiber's
 // table entry (fiber_sample, read once per vertex), unused for the core.
@@ -59,12 +73,10 @@ YarnVertex eval_yarn_center(vec4 cp[4], vec3 n1, vec3 n2, vec2 speeds, float t) 
     v.yarn_offset = vec3(0.0);
     v.yarn_tangent = v.tangent;
     v.z = segment_arc_length(t, cp[1].w, cp[2].w, speeds.x, speeds.y);
-    // How the tangent turns along z (eval_yarn_vertex): central, a step either side.
-    float ta = t - 0.5 * CENTER_RATE_STEP, tb = t + 0.5 * CENTER_RATE_STEP;
-    vec3 Ta = unit_tangent(hermite_derivative(cp[1].xyz, cp[2].xyz, m1, m2, ta), cp[2].xyz - cp[1].xyz);
-    vec3 Tb = unit_tangent(hermite_derivative(cp[1].xyz, cp[2].xyz, m1, m2, tb), cp[2].xyz - cp[1].xyz);
-    float dz = segment_arc_length(tb, cp[1].w, cp[2].w, speeds.x, speeds.y) - segment_arc_length(ta, cp[1].w, cp[2].w, speeds.x, speeds.y);
-    v.tangent_rate = abs(dz) > 1e-9 ? (Tb - Ta) / dz : vec3(0.0);
+    // How the tangent turns along z (eval_yarn_vertex).
+    vec3 d = hermite_derivative(cp[1].xyz, cp[2].xyz, m1, m2, t);
+    float dz_dt = arc_speed(t, vec4(cp[1].w, cp[2].w, speeds));
+    v.tangent_rate = abs(dz_dt) > 1e-12 ? center_turning(cp[1].xyz, cp[2].xyz, m1, m2, t, d, v.tangent) / dz_dt : vec3(0.0);
     return v;
 }
 
@@ -112,25 +124,27 @@ YarnVertex eval_yarn_vertex(vec4 cp[4], vec3 n1, vec3 n2, vec2 speeds, float t, 
         dp = (p.xy - pa.xy) / big_h;
     }
     vec3 raw = T + dp.x * N + dp.y * B;
-    // The tangent a step before and after along the yarn center, its frame and the slope
-    // carried there (central: the center turns unevenly within a patch).
-    vec3 raws[2];
-    float zs[2];
-    for (int k = 0; k < 2; k++) {
-        float tk = t + (k == 0 ? -0.5 : 0.5) * CENTER_RATE_STEP;
-        vec3 Tk = unit_tangent(hermite_derivative(p1, p2, m1, m2, tk), p2 - p1);
-        vec3 Nk = frame_normal(n1, n2, Tk, tk);
-        vec3 Bk = cross(Tk, Nk);
-        zs[k] = segment_arc_length(tk, cp[1].w, cp[2].w, speeds.x, speeds.y);
-        vec2 dpk = dp + ddp * (zs[k] - z);
-        raws[k] = Tk + dpk.x * Nk + dpk.y * Bk;
+    // Its turning along z: raw' = T' + d²p/dz²·(N, B) + dp/dz·(N', B'). T' is the center's
+    // (center_turning); N = the end normals' blend n made ⟂ T (curve/frame.glsl), so with u =
+    // n − (n·T)T, u' = (n2 − n1) − ((n2 − n1)·T + n·T')T − (n·T)T' and N' = (u' − (u'·N)N)/|u|;
+    // B' = T' × N + T × N'. Then the unit tangent's share of it (below).
+    float dz_dt = arc_speed(t, vec4(cp[1].w, cp[2].w, speeds));
+    vec3 raw_turn = vec3(0.0);
+    if (abs(dz_dt) > 1e-12) {
+        vec3 T_t = center_turning(p1, p2, m1, m2, t, d, T);
+        vec3 n = mix(n1, n2, t);
+        vec3 u = n - dot(n, T) * T;
+        vec3 du = (n2 - n1) - (dot(n2 - n1, T) + dot(n, T_t)) * T - dot(n, T) * T_t;
+        float lu = length(u);
+        vec3 N_t = lu > 1e-6 ? (du - dot(du, N) * N) / lu : vec3(0.0);
+        vec3 B_t = cross(T_t, N) + cross(T, N_t);
+        raw_turn = (T_t + dp.x * N_t + dp.y * B_t) / dz_dt + ddp.x * N + ddp.y * B;
     }
-    float dz = zs[1] - zs[0];
     vec3 tangent = normalize(raw);
     YarnVertex v;
     v.position = center + yarn.yarn_scale * (p.x * N + p.y * B);
     v.tangent = tangent;
-    v.tangent_rate = abs(dz) > 1e-9 ? (normalize(raws[1]) - normalize(raws[0])) / dz : vec3(0.0);
+    v.tangent_rate = (raw_turn - dot(raw_turn, tangent) * tangent) / length(raw);
     v.kind = float(kind);
     v.period = period;
     v.ply = float(ply);
