@@ -1,8 +1,8 @@
 // The members of the GsOut block that yarn.geom.glsl writes and yarn.frag.glsl reads.
 // llvmpipe stores each member of a stage's outputs as a vec4 a vertex, whatever its size, and
-// copies them all for every vertex: three members more (7 floats) cost +20 % of the glove's far
-// frame in instructions, the same floats packed into members already there +N_PACKED
-// (BENCHMARKS.md, sixteenth pass). Hence the packing below.
+// copies them all for every vertex: three members more (7 floats) cost about +20 % of the
+// glove's far frame in instructions (BENCHMARKS.md, sixteenth pass). Hence the packing below,
+// which keeps the block at the members it had before them.
     vec3 position;
     vec4 tangent;      // xyz: the ends' tangents blended linearly; w: 0 at the segment's first end, 1 at its second (yarn_shading.glsl segment_tangent)
     vec3 side;
