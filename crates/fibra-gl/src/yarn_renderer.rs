@@ -152,8 +152,9 @@ pub struct RenderSettings {
     /// end shows past the ribbon's flat end, seen at an angle (render/yarn.geom.glsl
     /// `end_cap_fill`). Off: the ribbons end flat at their center line's depth.
     pub end_caps: bool,
-    /// Follow a fiber's tangent between a segment's vertices as a cubic Hermite of the ends'
-    /// tangents and their rates of turning (render/yarn.geom.glsl `segment_bend_terms`). Off:
+    /// Follow a fiber's tangent between a segment's vertices as it turns: the ends' tangents
+    /// blended and bulged by their rates of turning, the even part of their cubic Hermite
+    /// (render/yarn.geom.glsl `segment_bulge`). Off:
     /// the ends' tangents blended linearly, which cuts across the fibers' helices (the glove's
     /// middle view +2.0 % too bright in specular, FIDELITY.md, sixteenth pass).
     pub curved_tangents: bool,

@@ -241,8 +241,8 @@ fn gpu_fibers_equal_cpu_fibers() {
 /// The rate of turning each vertex hands on (`TeOut.tangent_rate`, render/yarn_eval.glsl) is the
 /// derivative along z of the tangents the evaluation stage makes: over each of 32 short
 /// segments a patch, the change of the captured tangents over the change of z agrees with the
-/// mean of the two ends' rates within 1 % of the largest rate (the geometry stage's cubic
-/// between vertices follows it, render/yarn.geom.glsl `segment_bend_terms`). Measured: 0.2 %
+/// mean of the two ends' rates within 1 % of the largest rate (the tangent between vertices
+/// follows it, render/yarn.geom.glsl `segment_bulge`). Measured: 0.2 %
 /// for the cores, 0.3 % for the fibers; with one-sided differences (a step of 0.02 α ahead)
 /// it was 6 and 9 %, and with the frame carried without its twist 2.4 and 2.6 %. The cores and the real fibers, the cloth still and moved; no flyaways (a
 /// period's end is a kink, where no rate is given).

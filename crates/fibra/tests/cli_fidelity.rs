@@ -344,8 +344,8 @@ fn cores_reach_the_fibers_ends_at_a_yarns_free_end() {
 /// (so each patch is an S: its ends' tangents alike, its middle tilted by some 45°, as at a
 /// knit's crossings), at two and four times the framing distance (a yarn 2 px and 1 px wide,
 /// fibers and whole-yarn ribbons). Between a segment's vertices the tangent follows the
-/// fiber's own turning (render/yarn.geom.glsl `segment_bend_terms`): luminance +0.52 and
-/// +0.60 % against the exact fibers (FIDELITY.md, sixteenth pass). Blended linearly between
+/// fiber's own turning (render/yarn.geom.glsl `segment_bulge`): luminance +0.94 and
+/// +0.61 % against the exact fibers (FIDELITY.md, sixteenth pass). Blended linearly between
 /// the ends, as before, it misses the tilt, and the flat tangent's specular makes it +6.57
 /// and +5.93 %: the test tells.
 #[test]

@@ -1,16 +1,15 @@
 // The members of the GsOut block that yarn.geom.glsl writes and yarn.frag.glsl reads.
-// llvmpipe stores each member of a stage's outputs as a vec4 a vertex, whatever its size, and
-// copies them all for every vertex: three members more (7 floats) cost about +20 % of the
-// glove's far frame in instructions (BENCHMARKS.md, sixteenth pass). Hence the packing below,
-// which keeps the block at the members it had before them.
+// What the geometry stage writes a vertex is copied for every vertex: the tangent's bulge and
+// where the point lies between the segment's ends ride in members already there (tangent.w,
+// tangent_bulge.w holds the curve's index), 4 floats more (yarn.geom.glsl segment_bulge).
     vec3 position;
     vec4 tangent;      // xyz: the ends' tangents blended linearly; w: 0 at the segment's first end, 1 at its second (yarn_shading.glsl segment_tangent)
     vec3 side;
     centroid vec2 uv; // u along the ply (per fiber pitch), v across the ribbon in [−1, 1]
     flat float kind;
     float radial;
-    flat vec4 tangent_bend_a; // xyz, and b's: the tangent's cubic terms between the ends (segment_tangent); w: the curve's index (read rounded; gs_curve)
-    flat vec4 tangent_bend_b; // w: the ply (gs_ply)
+    flat vec4 tangent_bulge; // xyz: the tangent's bulge between the ends (segment_tangent); w: the curve's index (read rounded; gs_curve)
+    flat float ply;
     vec3 offset;
     vec3 yarn_offset;  // from the yarn axis (a core: its ply center), world, yarn units
     vec3 yarn_tangent;

@@ -67,7 +67,7 @@ float sparse_alpha(vec2 uv, float x_ply, float alpha, float rate) {
     float p = min(max(1.0 - exp(-rate), alpha), alpha * float(max(gl_NumSamples, 1)));
     float cell_x = 2.0 * yarn.fiber_radius / (yarn.ply_half_width * yarn.yarn_scale);
     float cell_z = HALO_CELL_LENGTH * cell_x * yarn.ply_half_width / yarn.fiber_pitch;
-    uint key = hash_u32(uint(gs_curve() + 0.5) * 8u + uint(gs_ply() + 0.5));
+    uint key = hash_u32(uint(gs_curve() + 0.5) * 8u + uint(gs.ply + 0.5));
     ivec2 cell = ivec2(floor(uv.x / cell_z), floor(sign(uv.y) * x_ply / cell_x));
     uint h = hash_u32(key ^ hash_u32(uint(cell.x) ^ hash_u32(uint(cell.y) + 0x9e3779b9u)));
     return float(h >> 8) * (1.0 / 16777216.0) < p ? alpha / max(p, 1e-6) : 0.0;

@@ -43,7 +43,7 @@ uniform bool show_loop;
 uniform bool show_hair;
 uniform float min_width_px; // ribbons never thinner than this many pixels (MSAA resolves them)
 uniform bool end_caps;      // lengthen cores and whole-yarn ribbons at free ends (main())
-uniform bool curved_tangents; // the tangent between vertices as a cubic (segment_bend_terms)
+uniform bool curved_tangents; // the tangent between vertices follows its turning (segment_bulge)
 
 bool kind_shown(float kind) {
     if (kind < 0.5 || kind > 3.5) return show_core;
@@ -74,36 +74,37 @@ float emit_halo_weight = 1.0;
 float emit_halo_level = 0.0;
 #endif
 
-// The tangent between the segment's ends, as a cubic Hermite of the ends' tangents T0, T1 and
-// their turning over the segment m_i = (dT/dz)_i · (z1 − z0) (yarn_eval.glsl): past the linear
-// blend gs.tangent.xyz, s(1 − s)(a − s b) with a = T0 − T1 + m0 and b = 2(T0 − T1) + m0 + m1, a
-// and b the same at every vertex (yarn_shading.glsl segment_tangent). The linear blend alone
-// cuts across the fibers' helices between vertices, the yarn turning and the fiber turning
-// about its ply at once, and made the glove's middle view +2.0 % too bright in specular
-// (FIDELITY.md, sixteenth pass). A rate unknown at both ends (the exact pass's polylines,
-// sample steps apart) keeps the linear blend (m_i = T1 − T0: a = b = 0). Each m is held to
-// MAX_SEGMENT_TURN, against a rate gone wild (a flyaway's kink already gives none): an S-shaped
-// patch tilted 45° in its middle needs about 3.3 (the waving yarns of cli_fidelity.rs at twice
-// the framing distance, in the default colour: +1.83 % in luminance held to 2, +0.88 % to 4).
+// The tangent between the segment's ends T0, T1, from their turning over the segment m_i =
+// (dT/dz)_i · (z1 − z0) (yarn_eval.glsl): the cubic Hermite of T0, m0, T1, m1 is the linear
+// blend gs.tangent.xyz plus s(1 − s)[(m0 − m1)/2 + (1 − 2s)(T0 − T1 + (m0 + m1)/2)]; drawn is
+// its even part, s(1 − s)·bulge with bulge = (m0 − m1)/2, the same at every vertex
+// (yarn_shading.glsl segment_tangent). The odd part is nought at the ends and the middle and
+// would take three more floats a vertex: llvmpipe's cost grew by +20 % of the glove's far frame
+// with them, +3.4 % without (instructions, BENCHMARKS.md, sixteenth pass), for light within
+// 0.2 points (the glove's far view +0.55 % against +0.36 %). The linear blend alone cuts across
+// the fibers' helices between vertices, the yarn turning and the fiber turning about its ply at
+// once, and made the glove's middle view +2.0 % too bright in specular (FIDELITY.md, sixteenth
+// pass). A rate unknown at both ends (the exact pass's polylines, sample steps apart) keeps the
+// linear blend (no bulge). Each m is held to MAX_SEGMENT_TURN, against a rate gone wild (a
+// flyaway's kink already gives none): an S-shaped patch tilted 45° in its middle needs about
+// 3.3 (the waving yarns of cli_fidelity.rs at twice the framing distance, in the default
+// colour, with the whole cubic: +1.83 % in luminance held to 2, +0.88 % to 4).
 const float MAX_SEGMENT_TURN = 4.0;
-vec3 emit_bend_a = vec3(0.0);
-vec3 emit_bend_b = vec3(0.0);
+vec3 emit_bulge = vec3(0.0);
 
-void segment_bend_terms() {
+void segment_bulge() {
     if (!curved_tangents) {
         return;
     }
-    vec3 d = te[0].tangent - te[1].tangent;
     float dz = te[1].z - te[0].z;
     vec3 m[2];
     for (int i = 0; i < 2; i++) {
         vec3 r = te[i].tangent_rate;
-        vec3 mi = dot(r, r) > 0.0 ? r * dz : -d;
+        vec3 mi = dot(r, r) > 0.0 ? r * dz : te[1].tangent - te[0].tangent;
         float len = length(mi);
         m[i] = len > MAX_SEGMENT_TURN ? mi * (MAX_SEGMENT_TURN / len) : mi;
     }
-    emit_bend_a = d + m[0];
-    emit_bend_b = 2.0 * d + m[0] + m[1];
+    emit_bulge = 0.5 * (m[0] - m[1]);
 }
 
 // The outputs of a vertex of end i at q (side: its ribbon's side, v: where it lies across).
@@ -122,8 +123,8 @@ void set_vertex(int i, vec3 q, vec3 side, float v, float kind, float lambda, flo
     gs.offset = te[i].offset;
     gs.yarn_offset = te[i].yarn_offset;
     gs.yarn_tangent = te[i].yarn_tangent;
-    gs.tangent_bend_a = vec4(emit_bend_a, te[i].curve);
-    gs.tangent_bend_b = vec4(emit_bend_b, te[i].ply);
+    gs.tangent_bulge = vec4(emit_bulge, te[i].curve);
+    gs.ply = te[i].ply;
     gs.lambda = lambda;
     gs.core_lambda = core_lambda;
     gl_Position = clip_from_world * vec4(q, 1.0);
@@ -164,7 +165,7 @@ void main() {
     }
 #endif
     float lambda = te[0].lambda;
-    segment_bend_terms();
+    segment_bulge();
 #ifdef FIBRA_HALO_PASS
     // Past cores, each end's own λ and halo weight: a segment whose ends both have none (every
     // fiber drawn, or capped fibers too wide for the halo) has no halo.

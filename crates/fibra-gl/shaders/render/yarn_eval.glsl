@@ -99,7 +99,7 @@ YarnVertex eval_yarn_vertex(vec4 cp[4], vec3 n1, vec3 n2, vec2 speeds, float t, 
     vec3 p = yarn_point(ply, fiber, f, z, period, kind);
     // Fiber tangent: the curve's analytic tangent plus the fiber's yarn-space slope dp/dz (the
     // frame's own turning is neglected), and how it turns along z, for the stages after this
-    // one to follow it between vertices (yarn.geom.glsl segment_bend_terms: the chord's linear
+    // one to follow it between vertices (yarn.geom.glsl segment_bulge: the chord's linear
     // blend of its ends' tangents cut across the fibers' helices and the yarn's bends, +2.0 %
     // in luminance on the glove, FIDELITY.md, sixteenth pass). Central differences a step H
     // either side: dp/dz and d²p/dz² to (2πH/α)²/6 and /12 of a helix of pitch α (0.26 % and

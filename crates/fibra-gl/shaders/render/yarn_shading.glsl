@@ -32,21 +32,17 @@ uniform float diffuse_on;              // light components (1 on, 0 off)
 uniform float specular_on;
 uniform float ambient_on;
 
-// The tangent at the point gs describes: its segment's ends' tangents blended as a cubic
-// Hermite (yarn.geom.glsl segment_bend_terms), past their linear blend gs.tangent.xyz; s, where
-// the point lies between the ends, is gs.tangent.w (packed: gs_out.glsl).
+// The tangent at the point gs describes: its segment's ends' tangents blended linearly
+// (gs.tangent.xyz) and bulged as the tangent turns between them (yarn.geom.glsl
+// segment_bulge); s, where the point lies between the ends, is gs.tangent.w.
 vec3 segment_tangent() {
     float s = gs.tangent.w;
-    return normalize(gs.tangent.xyz + s * (1.0 - s) * (gs.tangent_bend_a.xyz - s * gs.tangent_bend_b.xyz));
+    return normalize(gs.tangent.xyz + s * (1.0 - s) * gs.tangent_bulge.xyz);
 }
 
-// The curve's index and the ply of the point gs describes (packed: gs_out.glsl).
+// The curve's index of the point gs describes (packed: gs_out.glsl).
 float gs_curve() {
-    return gs.tangent_bend_a.w;
-}
-
-float gs_ply() {
-    return gs.tangent_bend_b.w;
+    return gs.tangent_bulge.w;
 }
 
 vec3 kind_color(float kind) {
@@ -149,8 +145,7 @@ vec3 yarn_color(vec3 V, vec3 T, vec3 S, vec3 W, vec3 N, vec3 T_shade, vec3 q, fl
         // blue for whole-yarn ribbons.
         base = kind_is_whole_yarn(gs.kind) ? vec3(0.15, 0.3, 0.95) : mix(vec3(0.95, 0.15, 0.1), vec3(0.2, 0.9, 0.2), gs.lambda);
     } else if (color_mode == 2) {
-        float ply = gs_ply();
-        base = vec3(0.9, 0.3, 0.2) * float(ply == 0.0) + vec3(0.2, 0.8, 0.3) * float(ply == 1.0) + vec3(0.2, 0.4, 0.95) * float(ply >= 2.0);
+        base = vec3(0.9, 0.3, 0.2) * float(gs.ply == 0.0) + vec3(0.2, 0.8, 0.3) * float(gs.ply == 1.0) + vec3(0.2, 0.4, 0.95) * float(gs.ply >= 2.0);
     }
     if (kind_is_whole_yarn(gs.kind)) {
         q = N - dot(N, T) * T;

@@ -136,7 +136,7 @@ pub struct ViewArgs {
     #[arg(long)]
     pub no_end_caps: bool,
     /// Blend each fiber segment's tangent linearly between its two ends, as before issue 8's
-    /// sixteenth pass (the default follows it as a cubic through the ends' rates of turning:
+    /// sixteenth pass (the default bulges it by the ends' rates of turning, as the tangent turns:
     /// the linear blend cuts across the fibers' helices and brightens the specular).
     #[arg(long)]
     pub linear_tangents: bool,
