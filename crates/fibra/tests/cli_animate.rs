@@ -152,9 +152,11 @@ fn bcc_sequences_render_each_frame_as_its_file() {
     }
     // Built from scratch (--no-coherence) each frame is its file's still, byte for byte. Posed
     // from the frame before (the default), its yarns' frames are carried rather than built
-    // again, equal to the last bits: the halo's per-pixel draws (yarn.frag.glsl sparse_alpha,
-    // some_samples) may then flip a few pixels (5 and 20 of 3072 at frames 1 and 2), at most
-    // 1 %, and nothing else may differ.
+    // again, equal to the last bits. That rounds some pixels to the next level (the tangent's
+    // bulge between vertices follows the frame's turning, yarn_eval.glsl: 12 and 29 of 3072
+    // at frames 1 and 2), and the halo's per-pixel draws (yarn.frag.glsl sparse_alpha,
+    // some_samples) may flip a few (2 and 8 off by more than one level). At most 1 % may be
+    // off by more than one level, and nothing else may differ.
     let mut fresh = vec!["anim", "-o", "fresh_%d.png", "--no-coherence"];
     fresh.extend_from_slice(&FIXED);
     render(d, &fresh);
@@ -171,16 +173,23 @@ fn bcc_sequences_render_each_frame_as_its_file() {
             &format!("frame {k} built from scratch is its file's still"),
         );
         let posed = &frames_of[0][k];
-        let differ = posed
-            .chunks(4)
-            .zip(still.chunks(4))
-            .filter(|(a, b)| a != b)
-            .count();
-        println!("frame {k}: {differ} pixels differ posed from the frame before");
+        // Pixels off by more than `levels` in some channel.
+        let off_by_more = |levels: u8| {
+            posed
+                .chunks(4)
+                .zip(still.chunks(4))
+                .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > levels))
+                .count()
+        };
+        let (differ, flipped) = (off_by_more(0), off_by_more(1));
+        println!(
+            "frame {k}: {differ} pixels differ posed from the frame before, {flipped} by more \
+             than one level"
+        );
         assert!(
-            differ * 100 <= posed.len() / 4 && mean_diff(posed, &still) < 0.15,
+            flipped * 100 <= posed.len() / 4 && mean_diff(posed, &still) < 0.15,
             "frame {k} posed from the frame before is its file's still but for a few pixels: \
-             {differ} differ, mean |Δ| {}",
+             {differ} differ, {flipped} by more than one level, mean |Δ| {}",
             mean_diff(posed, &still)
         );
     }
