@@ -154,9 +154,9 @@ pub struct RenderSettings {
     pub end_caps: bool,
     /// Follow a fiber's tangent between a segment's vertices as it turns: the ends' tangents
     /// blended and bulged by their rates of turning, the even part of their cubic Hermite
-    /// (render/yarn.geom.glsl `segment_bulge`). Off:
-    /// the ends' tangents blended linearly, which cuts across the fibers' helices (the glove's
-    /// middle view +2.0 % too bright in specular, FIDELITY.md, sixteenth pass).
+    /// (render/yarn.geom.glsl `segment_bulge`). Off: the ends' tangents blended linearly,
+    /// which cuts across the fibers' helices (the glove's middle view +2.0 % too bright in
+    /// specular, FIDELITY.md, sixteenth pass).
     pub curved_tangents: bool,
     /// Wait for the GL at the end of each pass and time it ([`YarnRenderer::last_pass_times`]):
     /// each pass's share of the same frame, whatever else loads the machine (the frame

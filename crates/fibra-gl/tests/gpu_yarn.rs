@@ -242,10 +242,10 @@ fn gpu_fibers_equal_cpu_fibers() {
 /// derivative along z of the tangents the evaluation stage makes: over each of 32 short
 /// segments a patch, the change of the captured tangents over the change of z agrees with the
 /// mean of the two ends' rates within 1 % of the largest rate (the tangent between vertices
-/// follows it, render/yarn.geom.glsl `segment_bulge`). Measured: 0.2 %
-/// for the cores, 0.3 % for the fibers; with one-sided differences (a step of 0.02 α ahead)
-/// it was 6 and 9 %, and with the frame carried without its twist 2.4 and 2.6 %. The cores and the real fibers, the cloth still and moved; no flyaways (a
-/// period's end is a kink, where no rate is given).
+/// follows it, render/yarn.geom.glsl `segment_bulge`). Measured: 0.2 % for the cores, 0.3 %
+/// for the fibers; with one-sided differences (a step of 0.02 α ahead) it was 6 and 9 %, and
+/// with the frame carried without its twist 2.4 and 2.6 %. The cores and the real fibers, the
+/// cloth still and moved; no flyaways (a period's end is a kink, where no rate is given).
 #[test]
 fn each_vertex_hands_on_how_its_tangent_turns() {
     let Some(ctx) = fibra_headless::require_gpu_for_tests() else {
@@ -282,7 +282,7 @@ fn each_vertex_hands_on_how_its_tangent_turns() {
         })
         .unwrap();
         let v3 = |v: &[f32], i: usize| Vec3::new(v[i], v[i + 1], v[i + 2]);
-        let (mut worst, mut rates, mut turning, mut count) = (0.0f32, 0.0f32, 0.0f32, 0usize);
+        let mut worst = 0.0f32;
         for (kind, cores) in [("cores", true), ("fibers", false)] {
             let (mut kind_worst, mut kind_rates) = (0.0f32, 0.0f32);
             for seg in data.chunks_exact(2 * N) {
@@ -295,17 +295,13 @@ fn each_vertex_hands_on_how_its_tangent_turns() {
                 let mean = 0.5 * (v3(a, 5) + v3(b, 5));
                 kind_worst = kind_worst.max((fd - mean).length());
                 kind_rates = kind_rates.max(mean.length());
-                turning += mean.length();
-                count += 1;
             }
             println!(
                 "moved {moved}, {kind}: largest rate {kind_rates:.3} per yarn unit, worst |Δtangent/Δz − mean rate| {kind_worst:.4}"
             );
             assert!(kind_rates > 1.0, "{kind}: the tangents turn");
             worst = worst.max(kind_worst / kind_rates);
-            rates = rates.max(kind_rates);
         }
-        assert!(count > 0 && turning > 0.0 && rates > 0.0);
         assert!(
             worst < 0.01,
             "moved {moved}: the rates miss the tangents' turning by {:.1} % of the largest",

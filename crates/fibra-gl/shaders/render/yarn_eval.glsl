@@ -64,7 +64,8 @@ YarnVertex eval_yarn_center(vec4 cp[4], vec3 n1, vec3 n2, vec2 speeds, float t) 
     catmull_rom_segment(cp[0].xyz, cp[1].xyz, cp[2].xyz, cp[3].xyz, yarn.knot_alpha, m1, m2);
     YarnVertex v;
     v.position = hermite_position(cp[1].xyz, cp[2].xyz, m1, m2, t);
-    v.tangent = unit_tangent(hermite_derivative(cp[1].xyz, cp[2].xyz, m1, m2, t), cp[2].xyz - cp[1].xyz);
+    vec3 d = hermite_derivative(cp[1].xyz, cp[2].xyz, m1, m2, t);
+    v.tangent = unit_tangent(d, cp[2].xyz - cp[1].xyz);
     v.kind = 4.0;
     v.period = 0;
     v.ply = 0.0;
@@ -74,7 +75,6 @@ YarnVertex eval_yarn_center(vec4 cp[4], vec3 n1, vec3 n2, vec2 speeds, float t) 
     v.yarn_tangent = v.tangent;
     v.z = segment_arc_length(t, cp[1].w, cp[2].w, speeds.x, speeds.y);
     // How the tangent turns along z (eval_yarn_vertex).
-    vec3 d = hermite_derivative(cp[1].xyz, cp[2].xyz, m1, m2, t);
     float dz_dt = arc_speed(t, vec4(cp[1].w, cp[2].w, speeds));
     v.tangent_rate = abs(dz_dt) > 1e-12 ? center_turning(cp[1].xyz, cp[2].xyz, m1, m2, t, d, v.tangent) / dz_dt : vec3(0.0);
     return v;
